@@ -1,0 +1,24 @@
+//! # spark-protocol
+//!
+//! The languages SimSpark (rcssserver3d) speaks on its two TCP ports, for Spark-RS's server and
+//! agent and for anyone writing a client:
+//!
+//! - [`sexp`]: s-expressions, parsed with nom into a flat borrowed tape, written back in
+//!   SimSpark's exact layout;
+//! - [`codec`]: the 4-byte big-endian length framing as a tokio-util `Decoder`/`Encoder`;
+//! - [`number`]: SimSpark's number formats (`%.2f` for agents, `%g` for monitors) and strict
+//!   number parsing;
+//! - typed messages in both directions: [`agent`] (perceptions and effector commands, port
+//!   3100), [`monitor`] (the scene stream, port 3200) and [`trainer`] (commands a monitor sends).
+//!
+//! Every parser returns a [`ParseError`] naming what was wrong and the byte offset; nothing in
+//! this crate panics on input.
+
+pub mod codec;
+pub mod error;
+pub mod number;
+pub mod sexp;
+
+pub use codec::{FrameCodec, FrameError};
+pub use error::{ErrorKind, Found, ParseError};
+pub use sexp::{Document, Expr, Sexp};

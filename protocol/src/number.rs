@@ -1,0 +1,310 @@
+//! Reading and writing numbers the way SimSpark does.
+//!
+//! SimSpark prints every float in an agent message with C's `%.2f` and every float in a monitor
+//! message with a C++ stream's default format (`%g`, 6 significant digits). Both writers here
+//! reproduce those byte for byte, including C's `-0.00` for small negative values and
+//! round-half-to-even on the exact binary value.
+//!
+//! On input SimSpark uses C's `atof`, which turns garbage into 0 and accepts `nan` and `inf`.
+//! Spark-RS does not: [`parse_f64`] accepts only a decimal number (optionally signed, with
+//! optional fraction and exponent) and typed decoders reject what it refuses, so a typo in an
+//! agent's command is an error it can see rather than a silent 0.
+
+use std::fmt::Write as _;
+
+/// Powers of ten that an `f64` holds exactly (10^0 ..= 10^22).
+const EXACT_POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Parses a decimal number: `[+-]digits[.digits][(e|E)[+-]digits]`, also `.5` and `5.`.
+///
+/// Returns `None` for anything else, including `nan`, `inf` and hexadecimal floats. The result
+/// is correctly rounded. Plain decimals with at most 15 significant digits (everything SimSpark
+/// and agents write) take a fast exact path: the digits as an integer divided by a power of ten,
+/// both exact in an `f64`, gives the correctly rounded quotient (Clinger's fast path).
+pub fn parse_f64(text: &str) -> Option<f64> {
+    let bytes = text.as_bytes();
+    let (negative, mut i) = match bytes.first() {
+        Some(b'-') => (true, 1),
+        Some(b'+') => (false, 1),
+        Some(_) => (false, 0),
+        None => return None,
+    };
+    let mut mantissa: u64 = 0;
+    let mut digits = 0u32;
+    let mut fraction_digits = 0u32;
+    let int_start = i;
+    while let Some(&b) = bytes.get(i) {
+        if !b.is_ascii_digit() {
+            break;
+        }
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
+        digits += 1;
+        i += 1;
+    }
+    let mut any_digit = i > int_start;
+    if bytes.get(i) == Some(&b'.') {
+        i += 1;
+        let frac_start = i;
+        while let Some(&b) = bytes.get(i) {
+            if !b.is_ascii_digit() {
+                break;
+            }
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
+            digits += 1;
+            i += 1;
+        }
+        fraction_digits = (i - frac_start) as u32;
+        any_digit |= i > frac_start;
+    }
+    if !any_digit {
+        return None;
+    }
+    if i == bytes.len() && digits <= 15 && (fraction_digits as usize) < EXACT_POW10.len() {
+        let value = mantissa as f64 / EXACT_POW10[fraction_digits as usize];
+        return Some(if negative { -value } else { value });
+    }
+    // Exponent or many digits: check the grammar, then let the standard library round.
+    if matches!(bytes.get(i), Some(b'e' | b'E')) {
+        i += 1;
+        if matches!(bytes.get(i), Some(b'+' | b'-')) {
+            i += 1;
+        }
+        let exp_start = i;
+        while bytes.get(i).is_some_and(u8::is_ascii_digit) {
+            i += 1;
+        }
+        if i == exp_start {
+            return None;
+        }
+    }
+    if i != bytes.len() {
+        return None;
+    }
+    text.parse::<f64>().ok()
+}
+
+/// Parses a decimal integer (`[+-]digits`) that fits an `i64`.
+pub fn parse_i64(text: &str) -> Option<i64> {
+    let digits = text.strip_prefix(['+', '-']).unwrap_or(text);
+    if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    text.parse::<i64>().ok()
+}
+
+/// Appends `value` formatted as C's `printf("%.2f", value)`.
+///
+/// Non-finite values print as C does on Linux (`nan`, `-nan`, `inf`, `-inf`); Spark-RS never
+/// sends them, but a writer must not panic on them.
+pub fn write_f2(out: &mut String, value: f64) {
+    if !value.is_finite() {
+        write_non_finite(out, value);
+        return;
+    }
+    let negative = value.is_sign_negative();
+    let magnitude = value.abs();
+    // Fast path: scale by 100 and round. The product can be off by half an ulp, which only
+    // matters when it lands within that distance of a tie; those rare values, and magnitudes
+    // whose hundredths do not fit an integer exactly, go through the exact formatter.
+    if magnitude < 1e13 {
+        let scaled = magnitude * 100.0;
+        let rounded = scaled.round_ties_even();
+        let distance_to_tie = ((scaled - scaled.trunc()) - 0.5).abs();
+        if distance_to_tie > 1e-6 {
+            let hundredths = rounded as u64;
+            if negative {
+                out.push('-');
+            }
+            let mut buf = itoa_buf();
+            out.push_str(format_u64(&mut buf, hundredths / 100));
+            out.push('.');
+            let frac = (hundredths % 100) as u8;
+            out.push(char::from(b'0' + frac / 10));
+            out.push(char::from(b'0' + frac % 10));
+            return;
+        }
+    }
+    // Rust's precision formatting rounds the exact binary value half to even, as glibc does
+    // (checked against the C library by a property test).
+    let _ = write!(out, "{value:.2}");
+}
+
+/// Appends `value` formatted as a default C++ `ostream` does (`%g`: 6 significant digits,
+/// trailing zeros removed, exponent form below 1e-4 and from 1e6 on, at least two exponent
+/// digits).
+pub fn write_g6(out: &mut String, value: f64) {
+    if !value.is_finite() {
+        write_non_finite(out, value);
+        return;
+    }
+    if value == 0.0 {
+        out.push_str(if value.is_sign_negative() { "-0" } else { "0" });
+        return;
+    }
+    // Round to 6 significant digits exactly, then lay the digits out by %g's rule.
+    let mut sci = String::with_capacity(16);
+    let _ = write!(sci, "{value:.5e}");
+    let (mantissa, exponent) = match sci.split_once('e') {
+        Some((m, e)) => (m, e.parse::<i32>().unwrap_or(0)),
+        None => (sci.as_str(), 0),
+    };
+    let (negative, mantissa) = match mantissa.strip_prefix('-') {
+        Some(m) => (true, m),
+        None => (false, mantissa),
+    };
+    let digits: String = mantissa.chars().filter(char::is_ascii_digit).collect();
+    if negative {
+        out.push('-');
+    }
+    if (-4..6).contains(&exponent) {
+        if exponent < 0 {
+            out.push_str("0.");
+            for _ in 0..(-exponent - 1) {
+                out.push('0');
+            }
+            out.push_str(digits.trim_end_matches('0'));
+        } else {
+            let int_len = (exponent + 1) as usize;
+            let (int_part, frac_part) = digits.split_at(int_len.min(digits.len()));
+            out.push_str(int_part);
+            let frac = frac_part.trim_end_matches('0');
+            if !frac.is_empty() {
+                out.push('.');
+                out.push_str(frac);
+            }
+        }
+    } else {
+        let (first, rest) = digits.split_at(1);
+        out.push_str(first);
+        let rest = rest.trim_end_matches('0');
+        if !rest.is_empty() {
+            out.push('.');
+            out.push_str(rest);
+        }
+        let _ = write!(
+            out,
+            "e{}{:02}",
+            if exponent < 0 { '-' } else { '+' },
+            exponent.unsigned_abs()
+        );
+    }
+}
+
+fn write_non_finite(out: &mut String, value: f64) {
+    if value.is_nan() {
+        out.push_str(if value.is_sign_negative() {
+            "-nan"
+        } else {
+            "nan"
+        });
+    } else if value > 0.0 {
+        out.push_str("inf");
+    } else {
+        out.push_str("-inf");
+    }
+}
+
+/// Appends an integer in decimal.
+pub fn write_i64(out: &mut String, value: i64) {
+    if value < 0 {
+        out.push('-');
+    }
+    let mut buf = itoa_buf();
+    out.push_str(format_u64(&mut buf, value.unsigned_abs()));
+}
+
+fn itoa_buf() -> [u8; 20] {
+    [0; 20]
+}
+
+fn format_u64(buf: &mut [u8; 20], mut value: u64) -> &str {
+    let mut i = buf.len();
+    loop {
+        i -= 1;
+        buf[i] = b'0' + (value % 10) as u8;
+        value /= 10;
+        if value == 0 {
+            break;
+        }
+    }
+    // The buffer holds only ASCII digits.
+    std::str::from_utf8(&buf[i..]).unwrap_or("0")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn f2(v: f64) -> String {
+        let mut s = String::new();
+        write_f2(&mut s, v);
+        s
+    }
+
+    fn g6(v: f64) -> String {
+        let mut s = String::new();
+        write_g6(&mut s, v);
+        s
+    }
+
+    #[test]
+    fn f2_matches_c_on_edge_cases() {
+        assert_eq!(f2(0.0), "0.00");
+        assert_eq!(f2(-0.0), "-0.00");
+        assert_eq!(f2(-0.004), "-0.00");
+        assert_eq!(f2(0.125), "0.12");
+        assert_eq!(f2(0.375), "0.38");
+        assert_eq!(f2(1.005), "1.00");
+        assert_eq!(f2(9.81), "9.81");
+        assert_eq!(f2(-59.99), "-59.99");
+        assert_eq!(f2(123456.785), "123456.79");
+        assert_eq!(f2(1e20), "100000000000000000000.00");
+        assert_eq!(f2(f64::NAN), "nan");
+        assert_eq!(f2(f64::NEG_INFINITY), "-inf");
+    }
+
+    #[test]
+    fn g6_matches_cpp_stream_on_edge_cases() {
+        assert_eq!(g6(30.0), "30");
+        assert_eq!(g6(0.042), "0.042");
+        assert_eq!(g6(-8.742278e-08), "-8.74228e-08");
+        assert_eq!(g6(1.91069e-15), "1.91069e-15");
+        assert_eq!(g6(-0.0), "-0");
+        assert_eq!(g6(0.0417605), "0.0417605");
+        assert_eq!(g6(123456.0), "123456");
+        assert_eq!(g6(1234567.0), "1.23457e+06");
+        assert_eq!(g6(0.0001), "0.0001");
+        assert_eq!(g6(0.00001), "1e-05");
+        assert_eq!(g6(-1.47685), "-1.47685");
+        assert_eq!(g6(999999.5), "1e+06");
+    }
+
+    #[test]
+    fn parse_accepts_decimals_and_rejects_garbage() {
+        assert_eq!(
+            parse_f64("-0.00").map(f64::to_bits),
+            Some((-0.0f64).to_bits())
+        );
+        assert_eq!(parse_f64("12.34"), Some(12.34));
+        assert_eq!(parse_f64(".5"), Some(0.5));
+        assert_eq!(parse_f64("5."), Some(5.0));
+        assert_eq!(parse_f64("+1"), Some(1.0));
+        assert_eq!(parse_f64("1e-3"), Some(0.001));
+        assert_eq!(parse_f64("-8.74228e-08"), Some(-8.74228e-08));
+        assert_eq!(
+            parse_f64("0.1234567890123456789"),
+            Some(0.123_456_789_012_345_68)
+        );
+        for bad in [
+            "", "-", ".", "abc", "nan", "inf", "1.2.3", "1e", "0x10", "1,5", "e5",
+        ] {
+            assert_eq!(parse_f64(bad), None, "{bad}");
+        }
+        assert_eq!(parse_i64("-12"), Some(-12));
+        assert_eq!(parse_i64("1.0"), None);
+        assert_eq!(parse_i64("99999999999999999999"), None);
+    }
+}

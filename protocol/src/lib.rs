@@ -14,11 +14,17 @@
 //! Every parser returns a [`ParseError`] naming what was wrong and the byte offset; nothing in
 //! this crate panics on input.
 
+pub mod agent;
 pub mod codec;
+pub mod decode;
 pub mod error;
+pub mod monitor;
 pub mod number;
+pub mod play_mode;
 pub mod sexp;
+pub mod trainer;
 
 pub use codec::{FrameCodec, FrameError};
 pub use error::{ErrorKind, Found, ParseError};
-pub use sexp::{Document, Expr, Sexp};
+pub use play_mode::PlayMode;
+pub use sexp::{Document, Expr, Items, Sexp};

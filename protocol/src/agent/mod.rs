@@ -1,0 +1,1 @@
+//! Agent messages (port 3100): being written.

@@ -1,0 +1,1 @@
+//! The monitor stream (port 3200, §6.1): being written.

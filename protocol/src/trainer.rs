@@ -1,0 +1,1 @@
+//! Trainer commands a monitor sends (§6.2): being written.

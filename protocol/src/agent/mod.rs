@@ -1,1 +1,24 @@
-//! Agent messages (port 3100): being written.
+//! Agent messages on port 3100: [`Perception`]s from the server and [`Command`]s to it.
+//!
+//! Perceptions are written exactly as SimSpark writes them (2-decimal floats, one space after
+//! each name, predicates back to back) and keep their order, so `write(parse(m)) == m` for every
+//! message the real server sent. Commands are written in the shortest exact form.
+
+mod command;
+mod perception;
+mod vision;
+
+pub use command::Command;
+pub use perception::{
+    AgentState, ForceResistance, GameState, Hear, HingeJoint, Percept, Perception, Side, Speaker,
+    UniversalJoint, Vector3Sensor,
+};
+pub use vision::{Polar, Seen, SeenPlayer, Vision};
+
+use crate::sexp::Sexp;
+
+/// Writes a generic expression kept from a message back out.
+fn write_sexp(out: &mut String, sexp: &Sexp) {
+    use std::fmt::Write as _;
+    let _ = write!(out, "{sexp}");
+}

@@ -1,0 +1,527 @@
+//! Perceptions: what the server sends an agent each cycle (facts sheet §2).
+
+use std::fmt;
+
+use smol_str::SmolStr;
+
+use crate::PlayMode;
+use crate::decode::{atom, field, field_value, integer, next, number, numbers};
+use crate::error::{ErrorKind, Found, ParseError};
+use crate::number::{write_f2, write_i64};
+use crate::sexp::{Document, Expr, Sexp};
+
+use super::vision::Vision;
+use super::write_sexp;
+
+/// Which side a team plays on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Side {
+    /// The left team (first to `init`), attacking +x.
+    Left,
+    /// The right team.
+    Right,
+}
+
+impl Side {
+    /// `left` or `right`, as in GS.
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        }
+    }
+}
+
+/// The game state percept `(GS [(unum N) (team left|right)] (sl L) (sr R) (t T) (pm MODE))`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct GameState {
+    /// The agent's uniform number; sent once, in the first GS after `init`.
+    pub unum: Option<i64>,
+    /// The agent's side; sent together with `unum`.
+    pub team: Option<Side>,
+    /// Left team's score.
+    pub score_left: Option<i64>,
+    /// Right team's score.
+    pub score_right: Option<i64>,
+    /// Game time, s.
+    pub time: Option<f64>,
+    /// Play mode.
+    pub play_mode: Option<PlayMode>,
+}
+
+/// Where a heard message came from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Speaker {
+    /// The listener itself (`self`).
+    Myself,
+    /// Another player, at this bearing in degrees in the listener's team frame.
+    Direction(f64),
+}
+
+/// A heard message `(hear [TEAM] T self|DIR MSG)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hear {
+    /// The speaker's team (absent in SimSpark's old unlabelled format).
+    pub team: Option<SmolStr>,
+    /// Game time when heard, s.
+    pub time: f64,
+    /// Who spoke.
+    pub speaker: Speaker,
+    /// The message.
+    pub message: SmolStr,
+}
+
+/// A hinge joint angle `(HJ (n NAME) (ax DEG))`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HingeJoint {
+    /// Perceptor name, e.g. `hj1`, `rlj3`.
+    pub name: SmolStr,
+    /// Angle in degrees.
+    pub angle: f64,
+}
+
+/// A universal joint's angles `(UJ (n NAME) (ax1 DEG) (ax2 DEG))`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UniversalJoint {
+    /// Perceptor name.
+    pub name: SmolStr,
+    /// First axis angle, degrees.
+    pub angle1: f64,
+    /// Second axis angle, degrees.
+    pub angle2: f64,
+}
+
+/// A foot's force resistance percept `(FRP (n NAME) (c X Y Z) (f X Y Z))`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ForceResistance {
+    /// `lf`, `rf`, or the toes `lf1`, `rf1`.
+    pub name: SmolStr,
+    /// Contact point in the foot frame, m.
+    pub point: [f64; 3],
+    /// Contact force in the foot frame, N.
+    pub force: [f64; 3],
+}
+
+/// A three-axis sensor reading: `(GYR (n torso) (rt X Y Z))` or `(ACC (n torso) (a X Y Z))`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vector3Sensor {
+    /// Sensor name (`torso` on the Nao).
+    pub name: SmolStr,
+    /// The reading: deg/s for the gyro, m/s² for the accelerometer.
+    pub value: [f64; 3],
+}
+
+/// `(AgentState (pan_tilt P T) (battery B) (temp C))` (not installed on the Nao upstream).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct AgentState {
+    /// Camera pan and tilt.
+    pub pan_tilt: Option<[f64; 2]>,
+    /// Battery level.
+    pub battery: Option<f64>,
+    /// Temperature.
+    pub temperature: Option<f64>,
+}
+
+/// One predicate of a perception.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Percept {
+    /// `(time (now T))`: simulation time, s.
+    Time(f64),
+    /// `(GS ...)`.
+    GameState(GameState),
+    /// `(hear ...)`.
+    Hear(Hear),
+    /// `(GYR ...)`: torso angular velocity, deg/s.
+    Gyro(Vector3Sensor),
+    /// `(ACC ...)`: torso acceleration minus gravity, m/s².
+    Accelerometer(Vector3Sensor),
+    /// `(HJ ...)`.
+    HingeJoint(HingeJoint),
+    /// `(UJ ...)`.
+    UniversalJoint(UniversalJoint),
+    /// `(FRP ...)`.
+    ForceResistance(ForceResistance),
+    /// `(See ...)`.
+    Vision(Vision),
+    /// `(AgentState ...)`.
+    AgentState(AgentState),
+    /// A predicate this crate does not type, kept as it was.
+    Other(Sexp),
+}
+
+/// Everything an agent receives in one cycle, in message order (SimSpark's order is a
+/// pre-order walk of the robot's scene graph, §2.1; keeping it makes formatting exact).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Perception {
+    /// The percepts in order.
+    pub percepts: Vec<Percept>,
+}
+
+impl Perception {
+    /// Parses one perception message (a frame's payload).
+    pub fn parse(bytes: &[u8]) -> Result<Perception, ParseError> {
+        let doc = Document::parse_bytes(bytes)?;
+        let mut percepts = Vec::with_capacity(32);
+        for root in doc.roots() {
+            percepts.push(parse_percept(root)?);
+        }
+        Ok(Perception { percepts })
+    }
+
+    /// Appends the message in SimSpark's exact layout.
+    pub fn write(&self, out: &mut String) {
+        for p in &self.percepts {
+            write_percept(out, p);
+        }
+    }
+
+    /// `(time (now T))`.
+    pub fn time(&self) -> Option<f64> {
+        self.percepts.iter().find_map(|p| match p {
+            Percept::Time(t) => Some(*t),
+            _ => None,
+        })
+    }
+
+    /// The GS percept.
+    pub fn game_state(&self) -> Option<&GameState> {
+        self.percepts.iter().find_map(|p| match p {
+            Percept::GameState(gs) => Some(gs),
+            _ => None,
+        })
+    }
+
+    /// All hinge joints in message order.
+    pub fn hinge_joints(&self) -> impl Iterator<Item = &HingeJoint> {
+        self.percepts.iter().filter_map(|p| match p {
+            Percept::HingeJoint(j) => Some(j),
+            _ => None,
+        })
+    }
+
+    /// The angle of the hinge joint perceptor `name`, degrees.
+    pub fn joint_angle(&self, name: &str) -> Option<f64> {
+        self.hinge_joints()
+            .find(|j| j.name == name)
+            .map(|j| j.angle)
+    }
+
+    /// The gyro reading, deg/s.
+    pub fn gyro(&self) -> Option<&Vector3Sensor> {
+        self.percepts.iter().find_map(|p| match p {
+            Percept::Gyro(g) => Some(g),
+            _ => None,
+        })
+    }
+
+    /// The accelerometer reading, m/s².
+    pub fn accelerometer(&self) -> Option<&Vector3Sensor> {
+        self.percepts.iter().find_map(|p| match p {
+            Percept::Accelerometer(a) => Some(a),
+            _ => None,
+        })
+    }
+
+    /// The force resistance percepts (only feet in contact are reported).
+    pub fn force_resistances(&self) -> impl Iterator<Item = &ForceResistance> {
+        self.percepts.iter().filter_map(|p| match p {
+            Percept::ForceResistance(f) => Some(f),
+            _ => None,
+        })
+    }
+
+    /// The vision percept, on cycles that have one.
+    pub fn vision(&self) -> Option<&Vision> {
+        self.percepts.iter().find_map(|p| match p {
+            Percept::Vision(v) => Some(v),
+            _ => None,
+        })
+    }
+
+    /// Heard messages.
+    pub fn hear(&self) -> impl Iterator<Item = &Hear> {
+        self.percepts.iter().filter_map(|p| match p {
+            Percept::Hear(h) => Some(h),
+            _ => None,
+        })
+    }
+}
+
+impl fmt::Display for Perception {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut out = String::with_capacity(1024);
+        self.write(&mut out);
+        f.write_str(&out)
+    }
+}
+
+fn name_field(e: Expr<'_, '_>) -> Result<SmolStr, ParseError> {
+    match field_value(e, "n", "sensor name")? {
+        Some(v) => Ok(SmolStr::new(atom(v, "sensor name")?)),
+        None => Err(e.error(ErrorKind::Missing("(n NAME)"))),
+    }
+}
+
+fn required<'d, 'a>(
+    e: Expr<'d, 'a>,
+    name: &str,
+    what: &'static str,
+) -> Result<Expr<'d, 'a>, ParseError> {
+    field(e, name).ok_or_else(|| e.error(ErrorKind::Missing(what)))
+}
+
+fn parse_percept(e: Expr<'_, '_>) -> Result<Percept, ParseError> {
+    let Some(name) = e.head() else {
+        return Ok(Percept::Other(e.to_sexp()));
+    };
+    Ok(match name {
+        "time" => {
+            let now = required(e, "now", "(now T)")?;
+            Percept::Time(numbers::<1>(now, "time")?[0])
+        }
+        "GS" => Percept::GameState(parse_game_state(e)?),
+        "hear" => Percept::Hear(parse_hear(e)?),
+        "GYR" => Percept::Gyro(Vector3Sensor {
+            name: name_field(e)?,
+            value: numbers::<3>(required(e, "rt", "(rt X Y Z)")?, "angular rate")?,
+        }),
+        "ACC" => Percept::Accelerometer(Vector3Sensor {
+            name: name_field(e)?,
+            value: numbers::<3>(required(e, "a", "(a X Y Z)")?, "acceleration")?,
+        }),
+        "HJ" => Percept::HingeJoint(HingeJoint {
+            name: name_field(e)?,
+            angle: numbers::<1>(required(e, "ax", "(ax A)")?, "joint angle")?[0],
+        }),
+        "UJ" => Percept::UniversalJoint(UniversalJoint {
+            name: name_field(e)?,
+            angle1: numbers::<1>(required(e, "ax1", "(ax1 A)")?, "joint angle")?[0],
+            angle2: numbers::<1>(required(e, "ax2", "(ax2 A)")?, "joint angle")?[0],
+        }),
+        "FRP" => Percept::ForceResistance(ForceResistance {
+            name: name_field(e)?,
+            point: numbers::<3>(required(e, "c", "(c X Y Z)")?, "contact point")?,
+            force: numbers::<3>(required(e, "f", "(f X Y Z)")?, "force")?,
+        }),
+        "See" => Percept::Vision(Vision::parse(e)?),
+        "AgentState" => Percept::AgentState(AgentState {
+            pan_tilt: field(e, "pan_tilt")
+                .map(|p| numbers::<2>(p, "pan and tilt"))
+                .transpose()?,
+            battery: optional_number(e, "battery")?,
+            temperature: optional_number(e, "temp")?,
+        }),
+        _ => Percept::Other(e.to_sexp()),
+    })
+}
+
+fn optional_number(e: Expr<'_, '_>, name: &str) -> Result<Option<f64>, ParseError> {
+    field_value(e, name, "number")?
+        .map(|v| number(v, "number"))
+        .transpose()
+}
+
+fn parse_game_state(e: Expr<'_, '_>) -> Result<GameState, ParseError> {
+    let mut gs = GameState::default();
+    for item in e.args() {
+        let Some(key) = item.head() else {
+            return Err(item.expected("(KEY VALUE)"));
+        };
+        let mut args = item.args();
+        let value = next(&mut args, item, "value")?;
+        match key {
+            "unum" => gs.unum = Some(integer(value, "uniform number")?),
+            "team" => {
+                gs.team = Some(match atom(value, "left or right")? {
+                    "left" => Side::Left,
+                    "right" => Side::Right,
+                    _ => return Err(value.expected("left or right")),
+                })
+            }
+            "sl" => gs.score_left = Some(integer(value, "score")?),
+            "sr" => gs.score_right = Some(integer(value, "score")?),
+            "t" => gs.time = Some(number(value, "game time")?),
+            "pm" => {
+                let text = atom(value, "play mode")?;
+                gs.play_mode = Some(PlayMode::from_name(text).ok_or_else(|| {
+                    value.error(ErrorKind::Unknown {
+                        what: "play mode",
+                        name: Found::new(text),
+                    })
+                })?)
+            }
+            // Fork-only fields (k, ti) and anything newer are skipped, not refused.
+            _ => {}
+        }
+    }
+    Ok(gs)
+}
+
+fn parse_hear(e: Expr<'_, '_>) -> Result<Hear, ParseError> {
+    let args: Vec<Expr<'_, '_>> = e.args().collect();
+    let (team, rest) = match args.len() {
+        4 => (Some(SmolStr::new(atom(args[0], "team name")?)), &args[1..]),
+        3 => (None, &args[..]),
+        _ => return Err(e.expected("(hear [TEAM] TIME self|DIRECTION MESSAGE)")),
+    };
+    let time = number(rest[0], "hear time")?;
+    let speaker = match rest[1].atom() {
+        Some("self") => Speaker::Myself,
+        _ => Speaker::Direction(number(rest[1], "self or direction")?),
+    };
+    let message = SmolStr::new(atom(rest[2], "message")?);
+    Ok(Hear {
+        team,
+        time,
+        speaker,
+        message,
+    })
+}
+
+fn write_vec(out: &mut String, v: &[f64]) {
+    for x in v {
+        out.push(' ');
+        write_f2(out, *x);
+    }
+}
+
+fn write_sensor(out: &mut String, tag: &str, key: &str, s: &Vector3Sensor) {
+    out.push('(');
+    out.push_str(tag);
+    out.push_str(" (n ");
+    out.push_str(&s.name);
+    out.push_str(") (");
+    out.push_str(key);
+    write_vec(out, &s.value);
+    out.push_str("))");
+}
+
+fn write_percept(out: &mut String, p: &Percept) {
+    match p {
+        Percept::Time(t) => {
+            out.push_str("(time (now ");
+            write_f2(out, *t);
+            out.push_str("))");
+        }
+        Percept::GameState(gs) => write_game_state(out, gs),
+        Percept::Hear(h) => {
+            out.push_str("(hear ");
+            if let Some(team) = &h.team {
+                out.push_str(team);
+                out.push(' ');
+            }
+            write_f2(out, h.time);
+            out.push(' ');
+            match h.speaker {
+                Speaker::Myself => out.push_str("self"),
+                Speaker::Direction(d) => write_f2(out, d),
+            }
+            out.push(' ');
+            out.push_str(&h.message);
+            out.push(')');
+        }
+        Percept::Gyro(s) => write_sensor(out, "GYR", "rt", s),
+        Percept::Accelerometer(s) => write_sensor(out, "ACC", "a", s),
+        Percept::HingeJoint(j) => {
+            out.push_str("(HJ (n ");
+            out.push_str(&j.name);
+            out.push_str(") (ax ");
+            write_f2(out, j.angle);
+            out.push_str("))");
+        }
+        Percept::UniversalJoint(j) => {
+            out.push_str("(UJ (n ");
+            out.push_str(&j.name);
+            out.push_str(") (ax1 ");
+            write_f2(out, j.angle1);
+            out.push_str(") (ax2 ");
+            write_f2(out, j.angle2);
+            out.push_str("))");
+        }
+        Percept::ForceResistance(f) => {
+            out.push_str("(FRP (n ");
+            out.push_str(&f.name);
+            out.push_str(") (c");
+            write_vec(out, &f.point);
+            out.push_str(") (f");
+            write_vec(out, &f.force);
+            out.push_str("))");
+        }
+        Percept::Vision(v) => v.write(out),
+        Percept::AgentState(s) => {
+            out.push_str("(AgentState ");
+            let mut first = true;
+            let mut sep = |out: &mut String| {
+                if !first {
+                    out.push(' ');
+                }
+                first = false;
+            };
+            if let Some(pt) = &s.pan_tilt {
+                sep(out);
+                out.push_str("(pan_tilt");
+                write_vec(out, pt);
+                out.push(')');
+            }
+            if let Some(b) = s.battery {
+                sep(out);
+                out.push_str("(battery ");
+                write_f2(out, b);
+                out.push(')');
+            }
+            if let Some(t) = s.temperature {
+                sep(out);
+                out.push_str("(temp ");
+                write_f2(out, t);
+                out.push(')');
+            }
+            out.push(')');
+        }
+        Percept::Other(sexp) => write_sexp(out, sexp),
+    }
+}
+
+fn write_game_state(out: &mut String, gs: &GameState) {
+    out.push_str("(GS ");
+    let mut first = true;
+    let mut item = |out: &mut String, key: &str| {
+        if !first {
+            out.push(' ');
+        }
+        first = false;
+        out.push('(');
+        out.push_str(key);
+        out.push(' ');
+    };
+    if let Some(unum) = gs.unum {
+        item(out, "unum");
+        write_i64(out, unum);
+        out.push(')');
+    }
+    if let Some(team) = gs.team {
+        item(out, "team");
+        out.push_str(team.name());
+        out.push(')');
+    }
+    if let Some(sl) = gs.score_left {
+        item(out, "sl");
+        write_i64(out, sl);
+        out.push(')');
+    }
+    if let Some(sr) = gs.score_right {
+        item(out, "sr");
+        write_i64(out, sr);
+        out.push(')');
+    }
+    if let Some(t) = gs.time {
+        item(out, "t");
+        write_f2(out, t);
+        out.push(')');
+    }
+    if let Some(pm) = gs.play_mode {
+        item(out, "pm");
+        out.push_str(pm.name());
+        out.push(')');
+    }
+    out.push(')');
+}

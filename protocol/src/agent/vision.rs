@@ -1,0 +1,237 @@
+//! The vision percept `See` (facts sheet §2.4).
+
+use smol_str::SmolStr;
+
+use crate::decode::{atom, field_value, finish, integer, next, numbers};
+use crate::error::ParseError;
+use crate::number::{write_f2, write_i64};
+use crate::sexp::{Expr, Sexp};
+
+use super::write_sexp;
+
+/// A point in the camera's spherical coordinates: distance in metres, horizontal and vertical
+/// angles in degrees (0 straight ahead, positive to the left and up).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Polar {
+    /// Distance from the camera, m.
+    pub distance: f64,
+    /// Horizontal angle, degrees, positive to the left.
+    pub horizontal: f64,
+    /// Vertical angle, degrees, positive above the horizon.
+    pub vertical: f64,
+}
+
+/// One thing in a `See` percept.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Seen {
+    /// A flag, goal post or the ball: `(F1L (pol D H V))`, `(B (pol D H V))`.
+    Object {
+        /// Landmark name: `B`, `F1L`, `F2L`, `F1R`, `F2R`, `G1L`, `G2L`, `G1R`, `G2R`.
+        name: SmolStr,
+        /// Where it is.
+        pol: Polar,
+    },
+    /// A robot's visible body parts: `(P (team T) (id N) (head (pol ..)) ...)`.
+    Player(SeenPlayer),
+    /// A field line segment clipped to the view: `(L (pol ..) (pol ..))`.
+    Line(Polar, Polar),
+    /// The observer's own head position in its team frame: `(mypos X Y Z)`.
+    MyPos([f64; 3]),
+    /// The observer's own heading in its team frame, degrees: `(myorien DEG)`.
+    /// `myorn` is read as the same thing.
+    MyOrien(f64),
+    /// The ball's position in the team frame: `(ballpos X Y Z)`.
+    BallPos([f64; 3]),
+    /// Anything else, kept as it was.
+    Other(Sexp),
+}
+
+/// A robot seen by the camera.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeenPlayer {
+    /// Its team name.
+    pub team: SmolStr,
+    /// Its uniform number.
+    pub id: i64,
+    /// Its visible parts (`head`, `rlowerarm`, `llowerarm`, `rfoot`, `lfoot`) in order.
+    pub parts: Vec<(SmolStr, Polar)>,
+}
+
+/// A `See` percept: everything the camera reports this cycle, in message order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Vision {
+    /// The reported items.
+    pub items: Vec<Seen>,
+}
+
+impl Vision {
+    /// The landmarks and the ball.
+    pub fn objects(&self) -> impl Iterator<Item = (&str, &Polar)> {
+        self.items.iter().filter_map(|s| match s {
+            Seen::Object { name, pol } => Some((name.as_str(), pol)),
+            _ => None,
+        })
+    }
+
+    /// The seen robots.
+    pub fn players(&self) -> impl Iterator<Item = &SeenPlayer> {
+        self.items.iter().filter_map(|s| match s {
+            Seen::Player(p) => Some(p),
+            _ => None,
+        })
+    }
+
+    /// The seen line segments.
+    pub fn lines(&self) -> impl Iterator<Item = (&Polar, &Polar)> {
+        self.items.iter().filter_map(|s| match s {
+            Seen::Line(a, b) => Some((a, b)),
+            _ => None,
+        })
+    }
+
+    /// The object called `name` (for example `B` for the ball), if seen.
+    pub fn object(&self, name: &str) -> Option<&Polar> {
+        self.objects().find(|(n, _)| *n == name).map(|(_, p)| p)
+    }
+
+    pub(super) fn parse(list: Expr<'_, '_>) -> Result<Vision, ParseError> {
+        let mut items = Vec::new();
+        for item in list.args() {
+            items.push(parse_seen(item)?);
+        }
+        Ok(Vision { items })
+    }
+
+    pub(super) fn write(&self, out: &mut String) {
+        out.push_str("(See ");
+        for (i, item) in self.items.iter().enumerate() {
+            if i > 0 {
+                out.push(' ');
+            }
+            match item {
+                Seen::Object { name, pol } => {
+                    out.push('(');
+                    out.push_str(name);
+                    out.push(' ');
+                    write_pol(out, pol);
+                    out.push(')');
+                }
+                Seen::Player(p) => {
+                    out.push_str("(P (team ");
+                    out.push_str(&p.team);
+                    out.push_str(") (id ");
+                    write_i64(out, p.id);
+                    out.push(')');
+                    for (part, pol) in &p.parts {
+                        out.push_str(" (");
+                        out.push_str(part);
+                        out.push(' ');
+                        write_pol(out, pol);
+                        out.push(')');
+                    }
+                    out.push(')');
+                }
+                Seen::Line(a, b) => {
+                    out.push_str("(L ");
+                    write_pol(out, a);
+                    out.push(' ');
+                    write_pol(out, b);
+                    out.push(')');
+                }
+                Seen::MyPos(p) => write_vec3(out, "mypos", p),
+                Seen::BallPos(p) => write_vec3(out, "ballpos", p),
+                Seen::MyOrien(deg) => {
+                    out.push_str("(myorien ");
+                    write_f2(out, *deg);
+                    out.push(')');
+                }
+                Seen::Other(sexp) => write_sexp(out, sexp),
+            }
+        }
+        out.push(')');
+    }
+}
+
+fn write_pol(out: &mut String, pol: &Polar) {
+    out.push_str("(pol ");
+    write_f2(out, pol.distance);
+    out.push(' ');
+    write_f2(out, pol.horizontal);
+    out.push(' ');
+    write_f2(out, pol.vertical);
+    out.push(')');
+}
+
+fn write_vec3(out: &mut String, name: &str, v: &[f64; 3]) {
+    out.push('(');
+    out.push_str(name);
+    for x in v {
+        out.push(' ');
+        write_f2(out, *x);
+    }
+    out.push(')');
+}
+
+fn parse_pol(e: Expr<'_, '_>) -> Result<Polar, ParseError> {
+    if e.head() != Some("pol") {
+        return Err(e.expected("(pol D H V)"));
+    }
+    let [distance, horizontal, vertical] = numbers::<3>(e, "polar coordinate")?;
+    Ok(Polar {
+        distance,
+        horizontal,
+        vertical,
+    })
+}
+
+/// `(NAME (pol D H V))`: exactly one `pol`.
+fn parse_single_pol(e: Expr<'_, '_>) -> Result<Polar, ParseError> {
+    let mut args = e.args();
+    let pol = parse_pol(next(&mut args, e, "(pol D H V)")?)?;
+    finish(&mut args, "end of list")?;
+    Ok(pol)
+}
+
+fn parse_seen(e: Expr<'_, '_>) -> Result<Seen, ParseError> {
+    let Some(name) = e.head() else {
+        return Ok(Seen::Other(e.to_sexp()));
+    };
+    Ok(match name {
+        "P" => Seen::Player(parse_player(e)?),
+        "L" => {
+            let mut args = e.args();
+            let a = parse_pol(next(&mut args, e, "(pol D H V)")?)?;
+            let b = parse_pol(next(&mut args, e, "(pol D H V)")?)?;
+            finish(&mut args, "end of line")?;
+            Seen::Line(a, b)
+        }
+        "mypos" => Seen::MyPos(numbers::<3>(e, "position")?),
+        "ballpos" => Seen::BallPos(numbers::<3>(e, "position")?),
+        "myorien" | "myorn" => Seen::MyOrien(numbers::<1>(e, "angle")?[0]),
+        _ if e.args().next().is_some_and(|a| a.head() == Some("pol")) => Seen::Object {
+            name: SmolStr::new(name),
+            pol: parse_single_pol(e)?,
+        },
+        _ => Seen::Other(e.to_sexp()),
+    })
+}
+
+fn parse_player(e: Expr<'_, '_>) -> Result<SeenPlayer, ParseError> {
+    let team = match field_value(e, "team", "team name")? {
+        Some(v) => SmolStr::new(atom(v, "team name")?),
+        None => SmolStr::default(),
+    };
+    let id = match field_value(e, "id", "uniform number")? {
+        Some(v) => integer(v, "uniform number")?,
+        None => 0,
+    };
+    let mut parts = Vec::new();
+    for item in e.args() {
+        match item.head() {
+            Some("team" | "id") => {}
+            Some(part) => parts.push((SmolStr::new(part), parse_single_pol(item)?)),
+            None => return Err(item.expected("(PART (pol D H V))")),
+        }
+    }
+    Ok(SeenPlayer { team, id, parts })
+}

@@ -37,6 +37,10 @@ pub const NAO_HETERO: &str = "rsg/agent/nao/nao_hetero.rsg";
 pub const SOCCER_FIELD: &str = "rsg/agent/nao/soccer.rsg";
 
 /// Loads a scene and extracts its physics view in one step.
-pub fn load_robot(search: &SearchPath, name: &str, args: &[String]) -> Result<PhysicsView, RsgError> {
+pub fn load_robot(
+    search: &SearchPath,
+    name: &str,
+    args: &[String],
+) -> Result<PhysicsView, RsgError> {
     load_scene(search, name, args).map(|s| PhysicsView::from_scene(&s))
 }

@@ -7,7 +7,10 @@ use clap::{Parser, Subcommand};
 use spark_rsg::{PhysicsView, SearchPath, dump, load_scene};
 
 #[derive(Parser)]
-#[command(name = "spark-rsg", about = "Evaluate RubySceneGraph (.rsg) scene files")]
+#[command(
+    name = "spark-rsg",
+    about = "Evaluate RubySceneGraph (.rsg) scene files"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

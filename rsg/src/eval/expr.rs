@@ -93,9 +93,14 @@ fn lex(src: &str) -> Result<Vec<Tok>, ExprError> {
     while let Some(&c) = chars.get(i) {
         if c.is_whitespace() {
             i += 1;
-        } else if c.is_ascii_digit() || (c == '.' && chars.get(i + 1).is_some_and(|d| d.is_ascii_digit())) {
+        } else if c.is_ascii_digit()
+            || (c == '.' && chars.get(i + 1).is_some_and(|d| d.is_ascii_digit()))
+        {
             let start = i;
-            while chars.get(i).is_some_and(|d| d.is_ascii_digit() || *d == '.' || *d == '_') {
+            while chars
+                .get(i)
+                .is_some_and(|d| d.is_ascii_digit() || *d == '.' || *d == '_')
+            {
                 i += 1;
             }
             if chars.get(i).is_some_and(|e| *e == 'e' || *e == 'E') {
@@ -110,7 +115,12 @@ fn lex(src: &str) -> Result<Vec<Tok>, ExprError> {
                     }
                 }
             }
-            let text: String = chars.get(start..i).unwrap_or(&[]).iter().filter(|c| **c != '_').collect();
+            let text: String = chars
+                .get(start..i)
+                .unwrap_or(&[])
+                .iter()
+                .filter(|c| **c != '_')
+                .collect();
             let n = text
                 .parse::<f64>()
                 .map_err(|_| ExprError::UnexpectedToken(text.clone()))?;
@@ -123,7 +133,9 @@ fn lex(src: &str) -> Result<Vec<Tok>, ExprError> {
             {
                 i += 1;
             }
-            out.push(Tok::Name(chars.get(start..i).unwrap_or(&[]).iter().collect()));
+            out.push(Tok::Name(
+                chars.get(start..i).unwrap_or(&[]).iter().collect(),
+            ));
         } else if c == '\'' || c == '"' {
             let start = i + 1;
             let mut j = start;
@@ -133,7 +145,9 @@ fn lex(src: &str) -> Result<Vec<Tok>, ExprError> {
             if j >= chars.len() {
                 return Err(ExprError::UnexpectedEnd);
             }
-            out.push(Tok::Str(chars.get(start..j).unwrap_or(&[]).iter().collect()));
+            out.push(Tok::Str(
+                chars.get(start..j).unwrap_or(&[]).iter().collect(),
+            ));
             i = j + 1;
         } else if "+-*/()[]".contains(c) {
             out.push(Tok::Op(c));
@@ -307,7 +321,10 @@ fn index(v: &Value, key: &Value) -> Result<Value, ExprError> {
 fn number(v: &Value) -> Result<f64, ExprError> {
     match v {
         Value::Number(n) => Ok(*n),
-        other => Err(ExprError::Type(format!("{} is not a number", other.to_param()))),
+        other => Err(ExprError::Type(format!(
+            "{} is not a number",
+            other.to_param()
+        ))),
     }
 }
 
@@ -370,7 +387,10 @@ mod tests {
     fn lookups() {
         assert_eq!(num("Soccer.PenaltyWidth + Soccer.GoalWidth"), 3.9 + 2.1);
         assert_eq!(evaluate("Nao.UseTexture").unwrap(), Value::Bool(true));
-        assert_eq!(evaluate("NaoType[ 4 ]['UseToe']").unwrap(), Value::Bool(true));
+        assert_eq!(
+            evaluate("NaoType[ 4 ]['UseToe']").unwrap(),
+            Value::Bool(true)
+        );
         assert_eq!(num("NaoType[ 3 ]['Hip1RelTorso_X']"), 0.072954143);
         assert!(evaluate("NaoType[ 5 ]['UseToe']").is_err());
         assert!(evaluate("NaoType[ 0 ]['ToeLength']").is_err());

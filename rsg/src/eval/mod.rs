@@ -136,10 +136,13 @@ impl<'a> Evaluator<'a> {
         name: &str,
         imported_at: &Option<Location>,
     ) -> Result<Rc<SyntaxTree>, RsgError> {
-        let source = self.search.resolve(name).ok_or_else(|| RsgError::FileNotFound {
-            name: name.to_string(),
-            imported_at: imported_at.clone(),
-        })?;
+        let source = self
+            .search
+            .resolve(name)
+            .ok_or_else(|| RsgError::FileNotFound {
+                name: name.to_string(),
+                imported_at: imported_at.clone(),
+            })?;
         let key = source.display_name();
         if let Some(t) = self.cache.get(&key) {
             return Ok(Rc::clone(t));
@@ -229,7 +232,12 @@ impl<'a> Evaluator<'a> {
         }
     }
 
-    fn statement(&mut self, item: &Item, frame: &mut Frame, current: NodeId) -> Result<(), RsgError> {
+    fn statement(
+        &mut self,
+        item: &Item,
+        frame: &mut Frame,
+        current: NodeId,
+    ) -> Result<(), RsgError> {
         let Some(list) = item.list() else {
             return Err(RsgError::BadStatement {
                 message: format!(
@@ -245,7 +253,9 @@ impl<'a> Evaluator<'a> {
         let Some(keyword) = head.atom() else {
             if head.list().is_some() {
                 // A plain nested list only groups statements.
-                return list.iter().try_for_each(|s| self.statement(s, frame, current));
+                return list
+                    .iter()
+                    .try_for_each(|s| self.statement(s, frame, current));
             }
             return Err(RsgError::BadStatement {
                 message: "a statement must start with a keyword or method name".to_string(),
@@ -258,7 +268,9 @@ impl<'a> Evaluator<'a> {
             "def" | "define" => self.def(item, rest, frame),
             "switch" => self.switch(item, rest, frame, current),
             "sel" | "select" => {
-                let name_item = rest.first().ok_or_else(|| bad(frame, item, "sel needs a name"))?;
+                let name_item = rest
+                    .first()
+                    .ok_or_else(|| bad(frame, item, "sel needs a name"))?;
                 let name = self.arg(name_item, frame)?;
                 let target = self
                     .scene
@@ -275,7 +287,11 @@ impl<'a> Evaluator<'a> {
             }
             // SimSpark prints the current path; a library has nowhere to print.
             "pwd" => Ok(()),
-            "eval" | "join" => Err(bad(frame, item, &format!("'{keyword}' is only valid as a parameter"))),
+            "eval" | "join" => Err(bad(
+                frame,
+                item,
+                &format!("'{keyword}' is only valid as a parameter"),
+            )),
             "importScene" => self.import_stmt(item, rest, frame, current),
             method => self.method(item, method, rest, frame, current),
         }
@@ -302,7 +318,9 @@ impl<'a> Evaluator<'a> {
         let mut params = Vec::with_capacity(rest.len());
         for p in rest {
             match p.atom() {
-                Some(name) if name.starts_with('$') && name.len() > 1 => params.push(name.to_string()),
+                Some(name) if name.starts_with('$') && name.len() > 1 => {
+                    params.push(name.to_string())
+                }
                 _ => return Err(bad(frame, p, "template parameters must be $names")),
             }
         }
@@ -383,7 +401,14 @@ impl<'a> Evaluator<'a> {
         self.import(name, params, current, Some(at), frame.depth + 1)
     }
 
-    fn record(&mut self, node: NodeId, name: &str, args: Vec<String>, location: Location, deferred: bool) {
+    fn record(
+        &mut self,
+        node: NodeId,
+        name: &str,
+        args: Vec<String>,
+        location: Location,
+        deferred: bool,
+    ) {
         let frame = self.scene.compute_world(node);
         if let Some(n) = self.scene.node_mut(node) {
             n.calls.push(MethodCall {
@@ -481,7 +506,17 @@ impl<'a> Evaluator<'a> {
                 let m = nums()?;
                 // Column-major 4x4 as in the monitor's SLT.
                 let get = |i: usize| m.get(i).copied().unwrap_or(0.0);
-                let rot = Matrix3::new(get(0), get(4), get(8), get(1), get(5), get(9), get(2), get(6), get(10));
+                let rot = Matrix3::new(
+                    get(0),
+                    get(4),
+                    get(8),
+                    get(1),
+                    get(5),
+                    get(9),
+                    get(2),
+                    get(6),
+                    get(10),
+                );
                 let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix(&rot));
                 n.local = Isometry3::from_parts(Vector3::new(get(12), get(13), get(14)).into(), q);
             }
@@ -516,15 +551,19 @@ impl<'a> Evaluator<'a> {
                     Some("join") => Ok(parts.concat()),
                     Some("eval") => {
                         let expr = parts.join(" ");
-                        evaluate(&expr)
-                            .map(|v| v.to_param())
-                            .map_err(|source| RsgError::Expression {
+                        evaluate(&expr).map(|v| v.to_param()).map_err(|source| {
+                            RsgError::Expression {
                                 expr,
                                 source,
                                 at: frame.loc(item),
-                            })
+                            }
+                        })
                     }
-                    _ => Err(bad(frame, item, "a list parameter must be (eval ...) or (join ...)")),
+                    _ => Err(bad(
+                        frame,
+                        item,
+                        "a list parameter must be (eval ...) or (join ...)",
+                    )),
                 }
             }
         }

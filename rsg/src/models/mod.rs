@@ -12,7 +12,22 @@ macro_rules! builtin_files {
     };
 }
 
-builtin_files!();
+builtin_files!(
+    "rsg/agent/nao/nao.rsg",
+    "rsg/agent/nao/nao_hetero.rsg",
+    "rsg/agent/nao/sparkrs/arm.rsg",
+    "rsg/agent/nao/sparkrs/drag.rsg",
+    "rsg/agent/nao/sparkrs/foot.rsg",
+    "rsg/agent/nao/sparkrs/head.rsg",
+    "rsg/agent/nao/sparkrs/hinge.rsg",
+    "rsg/agent/nao/sparkrs/leg.rsg",
+    "rsg/agent/nao/sparkrs/leg_freeze.rsg",
+    "rsg/agent/nao/sparkrs/link_box.rsg",
+    "rsg/agent/nao/sparkrs/link_sphere.rsg",
+    "rsg/agent/nao/sparkrs/surface.rsg",
+    "rsg/agent/nao/sparkrs/toe.rsg",
+    "rsg/agent/nao/sparkrs/touch_surface.rsg",
+);
 
 /// Looks up a builtin file by scene name (`rsg/agent/nao/nao.rsg`); a leading `./` is ignored.
 pub fn builtin(name: &str) -> Option<(&'static str, &'static str)> {

@@ -20,7 +20,10 @@ impl Reader {
     /// Exactly `n` numeric arguments, or a warning and `None`.
     fn nums(&mut self, call: &MethodCall, n: usize) -> Option<Vec<f64>> {
         if call.args.len() != n {
-            self.warn(call, &format!("expected {n} argument(s), got {}", call.args.len()));
+            self.warn(
+                call,
+                &format!("expected {n} argument(s), got {}", call.args.len()),
+            );
             return None;
         }
         let v: Option<Vec<f64>> = (0..n).map(|i| call.f64_arg(i)).collect();
@@ -51,8 +54,10 @@ impl Reader {
     }
 
     fn warn(&mut self, call: &MethodCall, msg: &str) {
-        self.warnings
-            .push(format!("{}: {} {:?}: {msg}", call.location, call.name, call.args));
+        self.warnings.push(format!(
+            "{}: {} {:?}: {msg}",
+            call.location, call.name, call.args
+        ));
     }
 }
 
@@ -115,25 +120,69 @@ impl Ctx<'_> {
         let mut shape = None;
         for c in &n.calls {
             let got = match c.name.as_str() {
-                "setBoxTotal" => self.r.nums(c, 4).map(|v| (v[0], Shape::Box { size: Vector3::new(v[1], v[2], v[3]) })),
-                "setSphereTotal" => self.r.nums(c, 2).map(|v| (v[0], Shape::Sphere { radius: v[1] })),
-                "setCapsuleTotal" => self.r.nums(c, 3).map(|v| (v[0], Shape::Capsule { radius: v[1], length: v[2] })),
-                "setCylinderTotal" => self.r.nums(c, 3).map(|v| (v[0], Shape::Cylinder { radius: v[1], length: v[2] })),
-                "setBox" => self.r.nums(c, 4).map(|v| {
-                    (v[0] * v[1] * v[2] * v[3], Shape::Box { size: Vector3::new(v[1], v[2], v[3]) })
+                "setBoxTotal" => self.r.nums(c, 4).map(|v| {
+                    (
+                        v[0],
+                        Shape::Box {
+                            size: Vector3::new(v[1], v[2], v[3]),
+                        },
+                    )
                 }),
-                "setSphere" => self
+                "setSphereTotal" => self
                     .r
                     .nums(c, 2)
-                    .map(|v| (v[0] * 4.0 / 3.0 * PI * v[1].powi(3), Shape::Sphere { radius: v[1] })),
+                    .map(|v| (v[0], Shape::Sphere { radius: v[1] })),
+                "setCapsuleTotal" => self.r.nums(c, 3).map(|v| {
+                    (
+                        v[0],
+                        Shape::Capsule {
+                            radius: v[1],
+                            length: v[2],
+                        },
+                    )
+                }),
+                "setCylinderTotal" => self.r.nums(c, 3).map(|v| {
+                    (
+                        v[0],
+                        Shape::Cylinder {
+                            radius: v[1],
+                            length: v[2],
+                        },
+                    )
+                }),
+                "setBox" => self.r.nums(c, 4).map(|v| {
+                    (
+                        v[0] * v[1] * v[2] * v[3],
+                        Shape::Box {
+                            size: Vector3::new(v[1], v[2], v[3]),
+                        },
+                    )
+                }),
+                "setSphere" => self.r.nums(c, 2).map(|v| {
+                    (
+                        v[0] * 4.0 / 3.0 * PI * v[1].powi(3),
+                        Shape::Sphere { radius: v[1] },
+                    )
+                }),
                 "setCapsule" => self.r.nums(c, 3).map(|v| {
                     let vol = PI * v[1] * v[1] * v[2] + 4.0 / 3.0 * PI * v[1].powi(3);
-                    (v[0] * vol, Shape::Capsule { radius: v[1], length: v[2] })
+                    (
+                        v[0] * vol,
+                        Shape::Capsule {
+                            radius: v[1],
+                            length: v[2],
+                        },
+                    )
                 }),
-                "setCylinder" => self
-                    .r
-                    .nums(c, 3)
-                    .map(|v| (v[0] * PI * v[1] * v[1] * v[2], Shape::Cylinder { radius: v[1], length: v[2] })),
+                "setCylinder" => self.r.nums(c, 3).map(|v| {
+                    (
+                        v[0] * PI * v[1] * v[1] * v[2],
+                        Shape::Cylinder {
+                            radius: v[1],
+                            length: v[2],
+                        },
+                    )
+                }),
                 _ => None,
             };
             if let Some((m, s)) = got {
@@ -200,12 +249,18 @@ impl Ctx<'_> {
         for c in &n.calls {
             let got = match (n.class.as_str(), c.name.as_str()) {
                 (_, "setBoxLengths") => self.r.vec3(c).map(|size| Shape::Box { size }),
-                ("SphereCollider", "setRadius") => self.r.one(c).map(|radius| Shape::Sphere { radius }),
-                ("CapsuleCollider", "setParams") => {
-                    self.r.nums(c, 2).map(|v| Shape::Capsule { radius: v[0], length: v[1] })
+                ("SphereCollider", "setRadius") => {
+                    self.r.one(c).map(|radius| Shape::Sphere { radius })
                 }
+                ("CapsuleCollider", "setParams") => self.r.nums(c, 2).map(|v| Shape::Capsule {
+                    radius: v[0],
+                    length: v[1],
+                }),
                 ("CylinderCollider" | "CCylinderCollider", "setParams") => {
-                    self.r.nums(c, 2).map(|v| Shape::Cylinder { radius: v[0], length: v[1] })
+                    self.r.nums(c, 2).map(|v| Shape::Cylinder {
+                        radius: v[0],
+                        length: v[1],
+                    })
                 }
                 ("PlaneCollider", "setParams") => self.r.nums(c, 4).map(|v| Shape::Plane {
                     normal: Vector3::new(v[0], v[1], v[2]),
@@ -232,7 +287,12 @@ impl Ctx<'_> {
         let handlers: Vec<SceneNode> = self
             .scene
             .children(n.id)
-            .filter(|c| matches!(c.class.as_str(), "ContactJointHandler" | "TouchPerceptorHandler"))
+            .filter(|c| {
+                matches!(
+                    c.class.as_str(),
+                    "ContactJointHandler" | "TouchPerceptorHandler"
+                )
+            })
             .cloned()
             .collect();
         let surfaces = handlers.iter().map(|h| self.surface(h)).collect();
@@ -247,7 +307,10 @@ impl Ctx<'_> {
             not_collide_with,
             freeze_effectors,
             surfaces,
-            recorder: self.scene.children(n.id).any(|c| c.class == "RecorderHandler"),
+            recorder: self
+                .scene
+                .children(n.id)
+                .any(|c| c.class == "RecorderHandler"),
         }
     }
 
@@ -285,8 +348,8 @@ impl Ctx<'_> {
                         }
                     }
                 }
-                "setLowStopDeg" | "setHighStopDeg" | "setMaxMotorForce" | "setCFM" | "setStopCFM"
-                | "setStopERP" | "setFudgeFactor" | "setBounce" => {
+                "setLowStopDeg" | "setHighStopDeg" | "setMaxMotorForce" | "setCFM"
+                | "setStopCFM" | "setStopERP" | "setFudgeFactor" | "setBounce" => {
                     let Some(v) = self.r.nums(c, 2) else { continue };
                     let idx = v[0];
                     let slot = (idx >= 0.0 && idx.fract() == 0.0)
@@ -316,9 +379,10 @@ impl Ctx<'_> {
             let target = self.scene.resolve_path(n.id, path);
             let idx = target.and_then(|t| self.body_of_node.get(&t).copied());
             if idx.is_none() {
-                self.r
-                    .warnings
-                    .push(format!("joint at {:?}: attach path '{path}' does not name a body", n.origin));
+                self.r.warnings.push(format!(
+                    "joint at {:?}: attach path '{path}' does not name a body",
+                    n.origin
+                ));
             }
             idx
         };
@@ -371,12 +435,18 @@ impl Ctx<'_> {
                 "setSenseMyPos" => v.sense_my_pos = self.r.flag(c).or(v.sense_my_pos),
                 "setSenseMyOrien" => v.sense_my_orien = self.r.flag(c).or(v.sense_my_orien),
                 "setSenseBallPos" => v.sense_ball_pos = self.r.flag(c).or(v.sense_ball_pos),
-                "setStaticSenseAxis" => v.static_sense_axis = self.r.flag(c).or(v.static_sense_axis),
+                "setStaticSenseAxis" => {
+                    v.static_sense_axis = self.r.flag(c).or(v.static_sense_axis)
+                }
                 "addNoise" => v.add_noise = self.r.flag(c).or(v.add_noise),
                 "setSenseLine" => v.sense_line = self.r.flag(c).or(v.sense_line),
                 "setInterval" => v.interval = self.r.one(c).or(v.interval),
                 "setNoiseParams" => {
-                    v.noise_params = self.r.nums(c, 4).map(|x| [x[0], x[1], x[2], x[3]]).or(v.noise_params)
+                    v.noise_params = self
+                        .r
+                        .nums(c, 4)
+                        .map(|x| [x[0], x[1], x[2], x[3]])
+                        .or(v.noise_params)
                 }
                 _ => {}
             }
@@ -392,11 +462,16 @@ impl PhysicsView {
         let mut ctx = Ctx {
             scene,
             body_of_node: HashMap::new(),
-            r: Reader { warnings: Vec::new() },
+            r: Reader {
+                warnings: Vec::new(),
+            },
         };
         let mut view = PhysicsView::default();
         for id in &order {
-            if let Some(n) = scene.node(*id).filter(|n| n.class == "RigidBody" || n.class == "Body") {
+            if let Some(n) = scene
+                .node(*id)
+                .filter(|n| n.class == "RigidBody" || n.class == "Body")
+            {
                 ctx.body_of_node.insert(n.id, view.bodies.len());
                 let b = ctx.body(n);
                 view.bodies.push(b);
@@ -422,7 +497,9 @@ impl PhysicsView {
                 view.object_states.push(ObjectState {
                     node: n.id,
                     id: n.last_call("setID").and_then(|c| c.args.first().cloned()),
-                    percept_name: n.last_call("setPerceptName").and_then(|c| c.args.first().cloned()),
+                    percept_name: n
+                        .last_call("setPerceptName")
+                        .and_then(|c| c.args.first().cloned()),
                     part: ctx.part(n.id),
                     position: n.world_position(),
                 });

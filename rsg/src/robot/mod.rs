@@ -54,7 +54,9 @@ impl Shape {
         match *self {
             Shape::Box { size } => vec![size.x, size.y, size.z],
             Shape::Sphere { radius } => vec![radius],
-            Shape::Capsule { radius, length } | Shape::Cylinder { radius, length } => vec![radius, length],
+            Shape::Capsule { radius, length } | Shape::Cylinder { radius, length } => {
+                vec![radius, length]
+            }
             Shape::Plane { normal, d } => vec![normal.x, normal.y, normal.z, d],
         }
     }
@@ -375,7 +377,9 @@ impl PhysicsView {
 
     /// A joint by perceptor name.
     pub fn joint(&self, perceptor: &str) -> Option<&Joint> {
-        self.joints.iter().find(|j| j.perceptor.as_deref() == Some(perceptor))
+        self.joints
+            .iter()
+            .find(|j| j.perceptor.as_deref() == Some(perceptor))
     }
 
     /// Sum of all body masses.
@@ -385,7 +389,9 @@ impl PhysicsView {
 
     /// Object states with a percept name (landmarks and the ball).
     pub fn landmarks(&self) -> impl Iterator<Item = &ObjectState> {
-        self.object_states.iter().filter(|o| o.percept_name.is_some())
+        self.object_states
+            .iter()
+            .filter(|o| o.percept_name.is_some())
     }
 
     /// The robot type from `AgentState`, if any.

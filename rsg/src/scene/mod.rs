@@ -247,7 +247,10 @@ impl Scene {
     }
 
     /// All nodes of a class in depth-first file order.
-    pub fn nodes_of_class<'a>(&'a self, class: &'a str) -> impl Iterator<Item = &'a SceneNode> + 'a {
+    pub fn nodes_of_class<'a>(
+        &'a self,
+        class: &'a str,
+    ) -> impl Iterator<Item = &'a SceneNode> + 'a {
         self.descendants(self.root())
             .into_iter()
             .filter_map(move |id| self.node(id).filter(|n| n.class == class))
@@ -256,7 +259,11 @@ impl Scene {
     /// Resolves a SimSpark relative path (`../sphereBody`, `../../body/boxBody`,
     /// `/abs/path`) starting at node `from`. Name steps pick the first child with that name.
     pub fn resolve_path(&self, from: NodeId, path: &str) -> Option<NodeId> {
-        let mut cur = if path.starts_with('/') { self.root() } else { from };
+        let mut cur = if path.starts_with('/') {
+            self.root()
+        } else {
+            from
+        };
         for part in path.split('/') {
             match part {
                 "" | "." => {}

@@ -110,7 +110,9 @@ impl Scene {
                 Mesh {
                     node: n.id,
                     path: load.and_then(|c| c.args.first().cloned()),
-                    load_params: load.map(|c| c.args.iter().skip(1).cloned().collect()).unwrap_or_default(),
+                    load_params: load
+                        .map(|c| c.args.iter().skip(1).cloned().collect())
+                        .unwrap_or_default(),
                     scale: scale_of(n),
                     transparent: n.last_call("setTransparent").is_some(),
                     materials,
@@ -124,10 +126,17 @@ impl Scene {
         self.descendants(self.root())
             .into_iter()
             .filter_map(|id| self.node(id))
-            .filter(|n| matches!(n.class.as_str(), "Box" | "Sphere" | "Capsule" | "Cylinder" | "SingleMatNode"))
+            .filter(|n| {
+                matches!(
+                    n.class.as_str(),
+                    "Box" | "Sphere" | "Capsule" | "Cylinder" | "SingleMatNode"
+                )
+            })
             .map(|n| {
                 let params = n.last_call("setParams");
-                let rl = |c: Option<&super::MethodCall>| c.and_then(|c| Some((c.f64_arg(0)?, c.f64_arg(1)?)));
+                let rl = |c: Option<&super::MethodCall>| {
+                    c.and_then(|c| Some((c.f64_arg(0)?, c.f64_arg(1)?)))
+                };
                 let geometry = match n.class.as_str() {
                     "Box" => n
                         .last_call("setExtents")
@@ -137,8 +146,11 @@ impl Scene {
                         .last_call("setRadius")
                         .and_then(|c| c.f64_arg(0))
                         .map(|radius| ShapeGeometry::Sphere { radius }),
-                    "Capsule" => rl(params).map(|(radius, length)| ShapeGeometry::Capsule { radius, length }),
-                    "Cylinder" => rl(params).map(|(radius, length)| ShapeGeometry::Cylinder { radius, length }),
+                    "Capsule" => {
+                        rl(params).map(|(radius, length)| ShapeGeometry::Capsule { radius, length })
+                    }
+                    "Cylinder" => rl(params)
+                        .map(|(radius, length)| ShapeGeometry::Cylinder { radius, length }),
                     _ => None,
                 }
                 .unwrap_or(ShapeGeometry::Unsized);
@@ -146,7 +158,9 @@ impl Scene {
                     node: n.id,
                     class: n.class.clone(),
                     geometry,
-                    material: n.last_call("setMaterial").and_then(|c| c.args.first().cloned()),
+                    material: n
+                        .last_call("setMaterial")
+                        .and_then(|c| c.args.first().cloned()),
                     scale: scale_of(n),
                     transparent: n.last_call("setTransparent").is_some(),
                 }

@@ -311,7 +311,8 @@ mod tests {
 
     #[test]
     fn header_and_items() {
-        let t = parse("; c\n(RSG 0 1)\n( (nd Foo (load 'a/b.obj') (eval \"X[\"$t\"]\")) )").unwrap();
+        let t =
+            parse("; c\n(RSG 0 1)\n( (nd Foo (load 'a/b.obj') (eval \"X[\"$t\"]\")) )").unwrap();
         assert_eq!(t.header, Header::Rsg);
         assert_eq!(t.body.len(), 1);
         let nd = t.body[0].list().unwrap();

@@ -338,8 +338,10 @@ impl<'a> Evaluator<'a> {
     }
 
     fn def(&mut self, item: &Item, rest: &[Item], frame: &mut Frame) -> Result<(), RsgError> {
-        let [name_item, value_item] = rest else {
-            return Err(bad(frame, item, "def takes a $name and one value"));
+        // SimSpark uses the first value; soccerbot056.rsg writes `(def $y $x + 0.05)`
+        // and relies on the extra atoms being ignored.
+        let [name_item, value_item, ..] = rest else {
+            return Err(bad(frame, item, "def takes a $name and a value"));
         };
         let name = match name_item.atom() {
             Some(n) if n.starts_with('$') && n.len() > 1 => n.to_string(),

@@ -6,7 +6,10 @@
 //! ineffective (as a failed conversion does in SimSpark) and is reported in
 //! [`PhysicsView::warnings`].
 
+mod compare;
 mod extract;
+
+pub use compare::robot_differences;
 
 use nalgebra::{Isometry3, Point3, Vector3};
 

@@ -12,8 +12,14 @@ fn eval(src: &str, args: &[&str]) -> Result<spark_rsg::Scene, RsgError> {
 
 #[test]
 fn unbalanced_parentheses() {
-    let err = eval("(RSG 0 1)\n(\n (nd Transform\n   (setLocalPos 1 2 3)\n)", &[]).unwrap_err();
-    let RsgError::Parse(p) = &err else { panic!("{err:?}") };
+    let err = eval(
+        "(RSG 0 1)\n(\n (nd Transform\n   (setLocalPos 1 2 3)\n)",
+        &[],
+    )
+    .unwrap_err();
+    let RsgError::Parse(p) = &err else {
+        panic!("{err:?}")
+    };
     assert_eq!(p.kind, ParseErrorKind::UnclosedParen);
     assert_eq!((p.file.as_str(), p.line, p.column), ("test.rsg", 2, 1));
     assert!(err.to_string().contains("test.rsg:2:1"), "{err}");
@@ -54,10 +60,17 @@ fn template_arity() {
         }
         other => panic!("{other:?}"),
     }
-    assert!(matches!(eval(src, &["1", "2", "3"]), Err(RsgError::TemplateArity { given: 3, .. })));
+    assert!(matches!(
+        eval(src, &["1", "2", "3"]),
+        Err(RsgError::TemplateArity { given: 3, .. })
+    ));
     assert!(eval(src, &["1", "2"]).is_ok());
     // Through the search path too: hingejoint-like helper called with too few args.
-    let err = eval("(RSG 0 1)\n((importScene rsg/agent/nao/nao_hetero.rsg))", &[]).unwrap_err();
+    let err = eval(
+        "(RSG 0 1)\n((importScene rsg/agent/nao/nao_hetero.rsg))",
+        &[],
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("$kind"), "{err}");
 }
 
@@ -77,14 +90,25 @@ fn unknown_variable() {
 fn variables_are_not_inherited_by_imports() {
     // nao_hetero's helpers only see their positional parameters; a robot type
     // without a table row fails inside the first lookup.
-    let err = eval("(RSG 0 1)\n((importScene rsg/agent/nao/nao_hetero.rsg 7))", &[]).unwrap_err();
+    let err = eval(
+        "(RSG 0 1)\n((importScene rsg/agent/nao/nao_hetero.rsg 7))",
+        &[],
+    )
+    .unwrap_err();
     assert!(matches!(err, RsgError::Expression { .. }), "{err:?}");
 }
 
 #[test]
 fn switch_without_matching_case() {
-    let err = eval("(RSG 0 1)\n((def $v maybe) (switch $v (true (nd A)) (false (nd B))))", &[]).unwrap_err();
-    assert!(matches!(err, RsgError::NoMatchingCase { ref value, .. } if value == "maybe"), "{err:?}");
+    let err = eval(
+        "(RSG 0 1)\n((def $v maybe) (switch $v (true (nd A)) (false (nd B))))",
+        &[],
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, RsgError::NoMatchingCase { ref value, .. } if value == "maybe"),
+        "{err:?}"
+    );
 }
 
 #[test]
@@ -105,8 +129,16 @@ fn non_utf8_bytes() {
 fn lenient_mode_keeps_nodes_created_before_the_error() {
     let dir = std::env::temp_dir().join(format!("spark-rsg-lenient-{}", std::process::id()));
     std::fs::create_dir_all(dir.join("rsg")).unwrap();
-    std::fs::write(dir.join("rsg/bad.rsg"), "(RSG 0 1)\n((nd Before) (nd X (setName $nope)) (nd After))").unwrap();
-    std::fs::write(dir.join("rsg/top.rsg"), "(RSG 0 1)\n((importScene rsg/bad.rsg) (nd Later))").unwrap();
+    std::fs::write(
+        dir.join("rsg/bad.rsg"),
+        "(RSG 0 1)\n((nd Before) (nd X (setName $nope)) (nd After))",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("rsg/top.rsg"),
+        "(RSG 0 1)\n((importScene rsg/bad.rsg) (nd Later))",
+    )
+    .unwrap();
     let search = SearchPath::dirs_only([dir.clone()]);
     let opts = spark_rsg::EvalOptions {
         mode: spark_rsg::Mode::Lenient,
@@ -115,7 +147,10 @@ fn lenient_mode_keeps_nodes_created_before_the_error() {
     let scene = spark_rsg::load_scene_with(&search, "rsg/top.rsg", &[], &opts).unwrap();
     let classes: Vec<_> = scene.nodes.iter().map(|n| n.class.as_str()).collect();
     assert_eq!(classes, ["Scene", "Before", "X", "Later"]);
-    assert!(matches!(scene.diagnostics.as_slice(), [RsgError::UnknownVariable { .. }]));
+    assert!(matches!(
+        scene.diagnostics.as_slice(),
+        [RsgError::UnknownVariable { .. }]
+    ));
     assert!(spark_rsg::load_scene(&search, "rsg/top.rsg", &[]).is_err());
     let _ = std::fs::remove_dir_all(dir);
 }
@@ -137,9 +172,15 @@ fn anchor_and_axis_use_the_parent_transform() {
     let view = spark_rsg::PhysicsView::from_scene(&eval(src, &[]).unwrap());
     let j = &view.joints[0];
     let a = j.anchor.unwrap();
-    assert!((a - nalgebra::Point3::new(1.0, 3.0, 3.0)).norm() < 1e-12, "{a:?}");
+    assert!(
+        (a - nalgebra::Point3::new(1.0, 3.0, 3.0)).norm() < 1e-12,
+        "{a:?}"
+    );
     let d = j.axes[0].direction.unwrap();
-    assert!((d - nalgebra::Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-12, "{d:?}");
+    assert!(
+        (d - nalgebra::Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-12,
+        "{d:?}"
+    );
 }
 
 #[test]
@@ -170,18 +211,40 @@ fn binary_exit_code_2_on_broken_file() {
 
 #[test]
 fn binary_dumps_types() {
-    let out = bin().args(["dump", "rsg/agent/nao/nao_hetero.rsg", "--type", "4"]).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = bin()
+        .args(["dump", "rsg/agent/nao/nao_hetero.rsg", "--type", "4"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["joints"].as_array().unwrap().len(), 24);
     assert_eq!(v["bodies"].as_array().unwrap().len(), 25);
     let j = &v["joints"][0];
-    for key in ["name", "perceptor", "effector", "kind", "parent", "child", "anchor", "axis", "min_deg", "max_deg", "max_speed"] {
+    for key in [
+        "name",
+        "perceptor",
+        "effector",
+        "kind",
+        "parent",
+        "child",
+        "anchor",
+        "axis",
+        "min_deg",
+        "max_deg",
+        "max_speed",
+    ] {
         assert!(j.get(key).is_some(), "{key}");
     }
     assert!(v["sensors"].as_array().unwrap().len() >= 9);
 
-    let reference = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/reference/simspark-rsg");
+    let reference = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../shared/reference/simspark-rsg"
+    );
     let out = bin()
         .args(["dump", "rsg/agent/nao/naoleg.rsg", "--path", reference])
         .output()

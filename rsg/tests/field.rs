@@ -41,7 +41,11 @@ fn landmarks_match_facts_and_simspark() {
                 .iter()
                 .find(|m| m.percept_name.as_deref() == Some(name))
                 .unwrap_or_else(|| panic!("{name}"));
-            assert!(near(&m.position, &Point3::from(p)), "{name}: {:?}", m.position);
+            assert!(
+                near(&m.position, &Point3::from(p)),
+                "{name}: {:?}",
+                m.position
+            );
         }
     }
 }
@@ -53,7 +57,10 @@ fn lines_in_scene_order() {
     assert_eq!(a.lines.len(), 21);
     assert_eq!(b.lines.len(), 21);
     for (i, (x, y)) in a.lines.iter().zip(&b.lines).enumerate() {
-        assert!(near(&x.begin, &y.begin) && near(&x.end, &y.end), "line {i}: {x:?} vs {y:?}");
+        assert!(
+            near(&x.begin, &y.begin) && near(&x.end, &y.end),
+            "line {i}: {x:?} vs {y:?}"
+        );
     }
     assert!(near(&a.lines[0].begin, &Point3::new(0.0, -10.0, 0.0)));
     assert!(near(&a.lines[11].begin, &Point3::new(2.0, 0.0, 0.0)));
@@ -71,11 +78,20 @@ fn colliders_meshes_lights_and_ball_match() {
         let (px, py) = (x.pose.translation.vector, y.pose.translation.vector);
         assert!((px - py).norm() < 1e-6, "{:?} {px:?} vs {py:?}", x.name);
         let (zx, zy) = (x.shape.unwrap().size(), y.shape.unwrap().size());
-        assert!(zx.iter().zip(&zy).all(|(p, q)| (p - q).abs() < 1e-6), "{zx:?} vs {zy:?}");
+        assert!(
+            zx.iter().zip(&zy).all(|(p, q)| (p - q).abs() < 1e-6),
+            "{zx:?} vs {zy:?}"
+        );
     }
     // Goal sensor box of §5.2.
-    let goal = a.colliders.iter().find(|c| c.name.as_deref() == Some("BoxCollider")).unwrap();
-    let Some(Shape::Box { size }) = goal.shape else { panic!() };
+    let goal = a
+        .colliders
+        .iter()
+        .find(|c| c.name.as_deref() == Some("BoxCollider"))
+        .unwrap();
+    let Some(Shape::Box { size }) = goal.shape else {
+        panic!()
+    };
     assert!((size - nalgebra::Vector3::new(0.516, 2.016, 0.8)).norm() < 1e-9);
 
     let (ma, mb) = (sa.meshes(), sb.meshes());

@@ -11,7 +11,11 @@ fn own_model_equals_simspark_for_every_type() {
         let own = own_nao(t);
         let reference = reference_nao(t);
         assert!(own.warnings.is_empty(), "type {t}: {:?}", own.warnings);
-        assert!(reference.warnings.is_empty(), "type {t}: {:?}", reference.warnings);
+        assert!(
+            reference.warnings.is_empty(),
+            "type {t}: {:?}",
+            reference.warnings
+        );
         let diffs = robot_differences(&own, &reference, 1e-6);
         assert!(diffs.is_empty(), "type {t}:\n{}", diffs.join("\n"));
     }
@@ -27,13 +31,22 @@ fn nao_rsg_is_type_zero() {
 #[test]
 fn type0_total_mass_and_sole_height() {
     let nao = own_nao(0);
-    assert!((nao.total_mass() - 4.607).abs() < 1e-3, "{}", nao.total_mass());
+    assert!(
+        (nao.total_mass() - 4.607).abs() < 1e-3,
+        "{}",
+        nao.total_mass()
+    );
     let torso_z = nao.body("body").unwrap().position().z;
     for foot in ["rfoot", "lfoot"] {
         let f = nao.body(foot).unwrap();
-        let Some(Shape::Box { size }) = f.shape else { panic!("foot is a box") };
+        let Some(Shape::Box { size }) = f.shape else {
+            panic!("foot is a box")
+        };
         let sole = f.position().z - size.z / 2.0;
-        assert!((sole - (torso_z - 0.385)).abs() < 1e-9, "{foot}: sole {sole}");
+        assert!(
+            (sole - (torso_z - 0.385)).abs() < 1e-9,
+            "{foot}: sole {sole}"
+        );
     }
 }
 
@@ -41,7 +54,11 @@ fn type0_total_mass_and_sole_height() {
 fn hinge_counts_per_type() {
     for t in 0..=4 {
         let nao = own_nao(t);
-        let hinges = nao.joints.iter().filter(|j| j.kind == JointKind::Hinge).count();
+        let hinges = nao
+            .joints
+            .iter()
+            .filter(|j| j.kind == JointKind::Hinge)
+            .count();
         assert_eq!(hinges, if t == 4 { 24 } else { 22 }, "type {t}");
         assert_eq!(nao.joints.len(), hinges);
     }
@@ -52,7 +69,10 @@ fn hinge_counts_per_type() {
     assert_eq!(j.axes[0].high_stop_deg, Some(70.0));
     let torso = toe.body("body").unwrap().position();
     let a = j.anchor.unwrap() - torso;
-    assert!((a - nalgebra::Vector3::new(0.055, 0.0694823, -0.385)).norm() < 1e-6, "{a:?}");
+    assert!(
+        (a - nalgebra::Vector3::new(0.055, 0.0694823, -0.385)).norm() < 1e-6,
+        "{a:?}"
+    );
 }
 
 #[test]
@@ -78,8 +98,11 @@ fn type2_ankle_speeds_and_type3_hip_offset() {
 #[test]
 fn sensors_colliders_and_names() {
     let nao = own_nao(0);
-    let names: Vec<(String, Option<String>)> =
-        nao.sensors.iter().map(|s| (s.class.clone(), s.name.clone())).collect();
+    let names: Vec<(String, Option<String>)> = nao
+        .sensors
+        .iter()
+        .map(|s| (s.class.clone(), s.name.clone()))
+        .collect();
     for (class, name) in [
         ("GyroRatePerceptor", Some("torso")),
         ("Accelerometer", Some("torso")),
@@ -96,25 +119,59 @@ fn sensors_colliders_and_names() {
             "missing {class} {name:?}"
         );
     }
-    let vision = nao.sensors.iter().find(|s| s.class == "RestrictedVisionPerceptor").unwrap();
+    let vision = nao
+        .sensors
+        .iter()
+        .find(|s| s.class == "RestrictedVisionPerceptor")
+        .unwrap();
     assert_eq!(vision.part.as_deref(), Some("head"));
-    let SensorKind::Vision(v) = &vision.kind else { panic!() };
+    let SensorKind::Vision(v) = &vision.kind else {
+        panic!()
+    };
     assert_eq!(v.view_cones, Some((120.0, 120.0)));
     assert_eq!(v.interval, Some(3.0));
 
-    let thigh = nao.colliders.iter().find(|c| c.name.as_deref() == Some("rThighCollider")).unwrap();
+    let thigh = nao
+        .colliders
+        .iter()
+        .find(|c| c.name.as_deref() == Some("rThighCollider"))
+        .unwrap();
     assert_eq!(thigh.not_collide_with, vec!["TorsoCollider".to_string()]);
     assert_eq!(thigh.freeze_effectors.len(), 6);
-    assert_eq!(thigh.body.map(|b| nao.bodies[b].name.as_str()), Some("rthigh"));
+    assert_eq!(
+        thigh.body.map(|b| nao.bodies[b].name.as_str()),
+        Some("rthigh")
+    );
     let s = &thigh.surfaces[0];
-    assert_eq!((s.soft_erp, s.soft_cfm, s.slip), (Some(0.6), Some(1e-4), Some(5e-3)));
-    let foot = nao.colliders.iter().find(|c| c.name.as_deref() == Some("lFootCollider")).unwrap();
+    assert_eq!(
+        (s.soft_erp, s.soft_cfm, s.slip),
+        (Some(0.6), Some(1e-4), Some(5e-3))
+    );
+    let foot = nao
+        .colliders
+        .iter()
+        .find(|c| c.name.as_deref() == Some("lFootCollider"))
+        .unwrap();
     assert_eq!(foot.surfaces[0].class, "TouchPerceptorHandler");
 
-    let ids: Vec<_> = nao.object_states.iter().filter_map(|o| o.id.as_deref()).collect();
+    let ids: Vec<_> = nao
+        .object_states
+        .iter()
+        .filter_map(|o| o.id.as_deref())
+        .collect();
     assert_eq!(ids, ["head", "rlowerarm", "llowerarm", "rfoot", "lfoot"]);
-    for e in ["BeamEffector", "SayEffector", "AgentSyncEffector", "PassEffector", "StaticMeshInitEffector"] {
+    for e in [
+        "BeamEffector",
+        "SayEffector",
+        "AgentSyncEffector",
+        "PassEffector",
+        "StaticMeshInitEffector",
+    ] {
         assert!(nao.effectors.iter().any(|x| x.class == e), "{e}");
     }
-    assert!(nao.bodies.iter().all(|b| b.drag.is_some_and(|d| d.linear == Some(0.01))));
+    assert!(
+        nao.bodies
+            .iter()
+            .all(|b| b.drag.is_some_and(|d| d.linear == Some(0.01)))
+    );
 }

@@ -51,7 +51,11 @@ fn expr() -> impl Strategy<Value = E> {
     leaf.prop_recursive(5, 32, 2, |inner| {
         prop_oneof![
             inner.clone().prop_map(|e| E::Neg(Box::new(e))),
-            (prop::sample::select(vec!['+', '-', '*', '/']), inner.clone(), inner)
+            (
+                prop::sample::select(vec!['+', '-', '*', '/']),
+                inner.clone(),
+                inner
+            )
                 .prop_map(|(op, a, b)| E::Bin(op, Box::new(a), Box::new(b))),
         ]
     })

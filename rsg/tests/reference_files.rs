@@ -51,7 +51,10 @@ const LEGACY_ARITY: &[&str] = &[
 fn every_reference_file_parses_and_evaluates() {
     let root = reference_dir();
     let files = rsg_files(&root);
-    assert!(files.len() >= 70, "reference folder not found or incomplete: {root:?}");
+    assert!(
+        files.len() >= 70,
+        "reference folder not found or incomplete: {root:?}"
+    );
     let search = reference_only();
     let mut failures = Vec::new();
     for f in &files {
@@ -63,13 +66,19 @@ fn every_reference_file_parses_and_evaluates() {
                 continue;
             }
         };
-        assert!(tree.body.iter().all(|i| matches!(i.kind, ItemKind::List(_))));
+        assert!(
+            tree.body
+                .iter()
+                .all(|i| matches!(i.kind, ItemKind::List(_)))
+        );
         let args = args_for(f, template_params(&tree));
         let result = load_scene(&search, f, &args);
         if LEGACY_ARITY.contains(&f.as_str()) {
             match result {
                 Err(RsgError::TemplateArity { .. }) => {}
-                other => failures.push(format!("{f}: expected a template arity error, got {other:?}")),
+                other => failures.push(format!(
+                    "{f}: expected a template arity error, got {other:?}"
+                )),
             }
             let options = EvalOptions {
                 mode: Mode::Lenient,

@@ -16,7 +16,13 @@ fn opt(what: &str, a: Option<f64>, b: Option<f64>, tol: f64, out: &mut Vec<Strin
     }
 }
 
-fn vec3(what: &str, a: Option<Vector3<f64>>, b: Option<Vector3<f64>>, tol: f64, out: &mut Vec<String>) {
+fn vec3(
+    what: &str,
+    a: Option<Vector3<f64>>,
+    b: Option<Vector3<f64>>,
+    tol: f64,
+    out: &mut Vec<String>,
+) {
     match (a, b) {
         (Some(x), Some(y)) if (0..3).all(|i| close(x[i], y[i], tol)) => {}
         (None, None) => {}
@@ -36,7 +42,11 @@ pub fn robot_differences(a: &PhysicsView, b: &PhysicsView, tol: f64) -> Vec<Stri
         n
     };
     if names(a) != names(b) {
-        out.push(format!("body sets differ: {:?} vs {:?}", names(a), names(b)));
+        out.push(format!(
+            "body sets differ: {:?} vs {:?}",
+            names(a),
+            names(b)
+        ));
     }
     for ba in &a.bodies {
         let Some(bb) = b.body(&ba.name) else { continue };
@@ -45,7 +55,10 @@ pub fn robot_differences(a: &PhysicsView, b: &PhysicsView, tol: f64) -> Vec<Stri
         match (ba.shape, bb.shape) {
             (Some(sa), Some(sb)) => {
                 let (za, zb) = (sa.size(), sb.size());
-                if sa.kind() != sb.kind() || za.len() != zb.len() || za.iter().zip(&zb).any(|(x, y)| !close(*x, *y, tol)) {
+                if sa.kind() != sb.kind()
+                    || za.len() != zb.len()
+                    || za.iter().zip(&zb).any(|(x, y)| !close(*x, *y, tol))
+                {
                     out.push(format!("{}: {sa:?} != {sb:?}", w("shape")));
                 }
             }
@@ -66,32 +79,80 @@ pub fn robot_differences(a: &PhysicsView, b: &PhysicsView, tol: f64) -> Vec<Stri
         n
     };
     if perceptors(a) != perceptors(b) {
-        out.push(format!("joint sets differ: {:?} vs {:?}", perceptors(a), perceptors(b)));
+        out.push(format!(
+            "joint sets differ: {:?} vs {:?}",
+            perceptors(a),
+            perceptors(b)
+        ));
     }
-    let part = |v: &PhysicsView, i: Option<usize>| i.and_then(|i| v.bodies.get(i)).map(|b| b.name.clone());
+    let part =
+        |v: &PhysicsView, i: Option<usize>| i.and_then(|i| v.bodies.get(i)).map(|b| b.name.clone());
     for ja in &a.joints {
-        let Some(p) = ja.perceptor.as_deref() else { continue };
+        let Some(p) = ja.perceptor.as_deref() else {
+            continue;
+        };
         let Some(jb) = b.joint(p) else { continue };
         let w = |f: &str| format!("joint {p} {f}");
         if ja.kind != jb.kind {
             out.push(format!("{}: {:?} != {:?}", w("kind"), ja.kind, jb.kind));
         }
         if ja.effector != jb.effector {
-            out.push(format!("{}: {:?} != {:?}", w("effector"), ja.effector, jb.effector));
+            out.push(format!(
+                "{}: {:?} != {:?}",
+                w("effector"),
+                ja.effector,
+                jb.effector
+            ));
         }
         if part(a, ja.child) != part(b, jb.child) || part(a, ja.parent) != part(b, jb.parent) {
             out.push(format!("{}: attached parts differ", w("attach")));
         }
-        vec3(&w("anchor"), ja.anchor.map(|p| p.coords), jb.anchor.map(|p| p.coords), tol, &mut out);
+        vec3(
+            &w("anchor"),
+            ja.anchor.map(|p| p.coords),
+            jb.anchor.map(|p| p.coords),
+            tol,
+            &mut out,
+        );
         if ja.axes.len() != jb.axes.len() {
             out.push(format!("{}: axis counts differ", w("axes")));
         }
         for (i, (xa, xb)) in ja.axes.iter().zip(&jb.axes).enumerate() {
-            vec3(&w(&format!("axis{i}")), xa.direction, xb.direction, tol, &mut out);
-            opt(&w(&format!("low{i}")), xa.low_stop_deg, xb.low_stop_deg, tol, &mut out);
-            opt(&w(&format!("high{i}")), xa.high_stop_deg, xb.high_stop_deg, tol, &mut out);
-            opt(&w(&format!("speed{i}")), xa.max_speed, xb.max_speed, tol, &mut out);
-            opt(&w(&format!("fmax{i}")), xa.max_motor_force, xb.max_motor_force, tol, &mut out);
+            vec3(
+                &w(&format!("axis{i}")),
+                xa.direction,
+                xb.direction,
+                tol,
+                &mut out,
+            );
+            opt(
+                &w(&format!("low{i}")),
+                xa.low_stop_deg,
+                xb.low_stop_deg,
+                tol,
+                &mut out,
+            );
+            opt(
+                &w(&format!("high{i}")),
+                xa.high_stop_deg,
+                xb.high_stop_deg,
+                tol,
+                &mut out,
+            );
+            opt(
+                &w(&format!("speed{i}")),
+                xa.max_speed,
+                xb.max_speed,
+                tol,
+                &mut out,
+            );
+            opt(
+                &w(&format!("fmax{i}")),
+                xa.max_motor_force,
+                xb.max_motor_force,
+                tol,
+                &mut out,
+            );
         }
     }
     out

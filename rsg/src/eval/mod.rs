@@ -44,7 +44,7 @@ impl Default for EvalOptions {
     fn default() -> Self {
         Self {
             mode: Mode::Strict,
-            max_import_depth: 32,
+            max_import_depth: 16,
         }
     }
 }

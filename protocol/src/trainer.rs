@@ -1,1 +1,0 @@
-//! Trainer commands a monitor sends (§6.2): being written.

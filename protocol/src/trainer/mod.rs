@@ -1,0 +1,249 @@
+//! Trainer commands (§6.2): what a monitor or trainer sends to the server on port 3200 to
+//! steer the game (set the play mode, place the ball, move or remove robots, ...).
+//!
+//! [`parse_commands`] reads every top-level predicate of a message and gives one `Result`
+//! per predicate, so one bad command does not lose the others. A command the server does not
+//! know is kept as [`TrainerCommand::Unknown`] so it can be logged and ignored, as SimSpark
+//! does. Sub-parameters (`(team Left)`, `(pos X Y Z)`, ...) are found by name in any order,
+//! as SimSpark's parser does; they are written back in the order of the tables in §6.2.
+//!
+//! Unlike SimSpark (C `atof`), numbers are read strictly: `nan`, `inf` and garbage are errors
+//! that name the field, so a trainer can never teleport a robot to NaN.
+//!
+//! # Extending
+//!
+//! [`TrainerCommand`] is `#[non_exhaustive]`. A project extension (say, setting a robot's
+//! joint angles) is one new variant, one arm in `parse::command` (keyed by the predicate
+//! name) and one arm in `write::command`.
+
+mod parse;
+mod write;
+
+#[cfg(test)]
+mod tests;
+
+pub use parse::{commands_of, parse_commands};
+
+use std::fmt;
+
+use crate::error::ParseError;
+use crate::play_mode::PlayMode;
+use crate::sexp::{Document, Expr, Sexp};
+
+/// A team token: `Left`, `Right` or `None`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Team {
+    /// `None`: no team (for `kickOff`, let the server choose).
+    None,
+    /// `Left`.
+    Left,
+    /// `Right`.
+    Right,
+}
+
+impl Team {
+    /// The token.
+    pub fn name(self) -> &'static str {
+        match self {
+            Team::None => "None",
+            Team::Left => "Left",
+            Team::Right => "Right",
+        }
+    }
+
+    /// Looks a token up (case-sensitive, as SimSpark does).
+    pub fn from_name(name: &str) -> Option<Team> {
+        match name {
+            "None" => Some(Team::None),
+            "Left" => Some(Team::Left),
+            "Right" => Some(Team::Right),
+            _ => None,
+        }
+    }
+
+    /// SimSpark's team index: 0 none, 1 left, 2 right (as in the monitor's `foul`).
+    pub fn code(self) -> u8 {
+        match self {
+            Team::None => 0,
+            Team::Left => 1,
+            Team::Right => 2,
+        }
+    }
+
+    /// The team for a team index.
+    pub fn from_code(code: u8) -> Option<Team> {
+        match code {
+            0 => Some(Team::None),
+            1 => Some(Team::Left),
+            2 => Some(Team::Right),
+            _ => None,
+        }
+    }
+}
+
+impl fmt::Display for Team {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Which robot a command is about: `(team T) (unum N)`. Either part may be missing; the
+/// server then falls back to the selected robot (see [`Target::player`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Target {
+    /// `(team T)`.
+    pub team: Option<Team>,
+    /// `(unum N)`.
+    pub unum: Option<i64>,
+}
+
+impl Target {
+    /// No team and no number: the selected robot.
+    pub const SELECTED: Target = Target {
+        team: None,
+        unum: None,
+    };
+
+    /// A specific robot.
+    pub fn player(team: Team, unum: i64) -> Target {
+        Target {
+            team: Some(team),
+            unum: Some(unum),
+        }
+    }
+
+    /// The robot named, if both team and number are given (otherwise the command is about
+    /// the selected robot).
+    pub fn both(&self) -> Option<(Team, i64)> {
+        Some((self.team?, self.unum?))
+    }
+}
+
+/// The three forms of `select`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Selection {
+    /// `(select (team T) (unum N))`: select that robot.
+    Player {
+        /// Its team.
+        team: Team,
+        /// Its uniform number.
+        unum: i64,
+    },
+    /// `(select)`: select the next robot.
+    Next,
+    /// `(select (unum -1))`: clear the selection.
+    Clear,
+}
+
+/// `(move X Y Z ROT)` of an `agent` command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentMove {
+    /// Where the torso centre goes.
+    pub pos: [f64; 3],
+    /// Torso yaw in degrees in the world frame (0 faces world +y; §10 item 29).
+    pub rot: f64,
+}
+
+/// `(agent (team T) (unum N) (pos X Y Z) (move X Y Z ROT) (battery B) (temperature C))`,
+/// every part optional.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AgentCommand {
+    /// Which robot; without both parts the server moves the selected robots instead and
+    /// ignores `pos`/`move` (§6.2).
+    pub target: Target,
+    /// `(pos X Y Z)`: translate, keeping orientation.
+    pub pos: Option<[f64; 3]>,
+    /// `(move X Y Z ROT)`: place upright with a yaw.
+    pub move_to: Option<AgentMove>,
+    /// `(battery B)`.
+    pub battery: Option<f64>,
+    /// `(temperature C)` (SimSpark sets the battery with it: §10 item 28).
+    pub temperature: Option<f64>,
+}
+
+/// One trainer command.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum TrainerCommand {
+    /// `(kickOff Left|Right|None)`.
+    KickOff(Team),
+    /// `(playMode MODE)`, by the mode's name.
+    PlayMode(PlayMode),
+    /// `(dropBall)`.
+    DropBall,
+    /// `(ball (pos X Y Z) (vel VX VY VZ))`, either part optional.
+    Ball {
+        /// Teleport the ball here (velocity kept).
+        pos: Option<[f64; 3]>,
+        /// Set the linear velocity (and zero the spin).
+        vel: Option<[f64; 3]>,
+    },
+    /// `(agent ...)`.
+    Agent(AgentCommand),
+    /// `(select ...)`.
+    Select(Selection),
+    /// `(kill (team T) (unum N))` or `(kill)` (the selected robot).
+    Kill(Target),
+    /// `(repos (team T) (unum N))` or `(repos)`.
+    Repos(Target),
+    /// `(time T)`: set the game time (T ≥ 0).
+    Time(f64),
+    /// `(score (left L) (right R))`, either part optional.
+    Score {
+        /// New left score.
+        left: Option<i64>,
+        /// New right score.
+        right: Option<i64>,
+    },
+    /// `(reqfullstate)`: the next monitor update is a full state.
+    RequestFullState,
+    /// `(killsim)`: shut the server down.
+    KillSim,
+    /// `(getAck)`: sets a flag; SimSpark never answers.
+    GetAck,
+    /// `(init)`: RoboViz sends it on connecting; the server ignores it.
+    Init,
+    /// A command this crate does not know, kept whole so it can be logged and ignored.
+    Unknown(Sexp),
+}
+
+impl TrainerCommand {
+    /// Parses a message holding exactly one command.
+    pub fn parse(text: &str) -> Result<TrainerCommand, ParseError> {
+        let doc = Document::parse(text)?;
+        let mut roots = doc.roots();
+        let first = roots.next().ok_or(ParseError::new(
+            0,
+            crate::error::ErrorKind::Missing("trainer command"),
+        ))?;
+        let command = TrainerCommand::from_expr(first)?;
+        crate::decode::finish(&mut roots, "end of message")?;
+        Ok(command)
+    }
+
+    /// Reads one command from a top-level predicate.
+    pub fn from_expr(e: Expr<'_, '_>) -> Result<TrainerCommand, ParseError> {
+        parse::command(e)
+    }
+
+    /// Appends the command in SimSpark's layout (single spaces, numbers in the shortest
+    /// form that reads back exactly).
+    pub fn write(&self, out: &mut String) {
+        write::command(out, self);
+    }
+}
+
+impl fmt::Display for TrainerCommand {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut out = String::new();
+        self.write(&mut out);
+        f.write_str(&out)
+    }
+}
+
+/// Writes commands back to back, as one message.
+pub fn write_commands(out: &mut String, commands: &[TrainerCommand]) {
+    for command in commands {
+        command.write(out);
+    }
+}

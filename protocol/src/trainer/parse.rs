@@ -1,0 +1,250 @@
+//! Reading trainer commands.
+
+use crate::decode;
+use crate::error::{ErrorKind, Found, ParseError};
+use crate::monitor::util::{bare, integer, no_args, number, single};
+use crate::play_mode::PlayMode;
+use crate::sexp::{Document, Expr};
+
+use super::{AgentCommand, AgentMove, Selection, Target, Team, TrainerCommand};
+
+/// Parses every top-level predicate of a message: one `Result` each, in order.
+///
+/// The outer error is for text that is not s-expressions at all (unbalanced parentheses,
+/// invalid UTF-8); then nothing can be read.
+pub fn parse_commands(text: &str) -> Result<Vec<Result<TrainerCommand, ParseError>>, ParseError> {
+    let doc = Document::parse(text)?;
+    Ok(commands_of(&doc))
+}
+
+/// Reads every top-level predicate of a parsed document as a command.
+pub fn commands_of(doc: &Document<'_>) -> Vec<Result<TrainerCommand, ParseError>> {
+    doc.roots().map(command).collect()
+}
+
+/// The one place commands are told apart by name.
+pub(super) fn command(e: Expr<'_, '_>) -> Result<TrainerCommand, ParseError> {
+    let Some(name) = e
+        .head()
+        .filter(|_| e.items().next().is_some_and(|h| !h.is_quoted()))
+    else {
+        return Err(e.expected("a command (name ...)"));
+    };
+    Ok(match name {
+        "kickOff" => TrainerCommand::KickOff(team(single(e, "team Left, Right or None")?)?),
+        "playMode" => {
+            let mode = single(e, "play mode name")?;
+            let text = bare(mode, "play mode name")?;
+            TrainerCommand::PlayMode(PlayMode::from_name(text).ok_or_else(|| {
+                mode.error(ErrorKind::Unknown {
+                    what: "play mode",
+                    name: Found::new(text),
+                })
+            })?)
+        }
+        "dropBall" => bare_command(e, TrainerCommand::DropBall)?,
+        "ball" => {
+            let [pos, vel] = fields(e, ["pos", "vel"])?;
+            TrainerCommand::Ball {
+                pos: pos.map(|p| vec3(p, BALL_POS)).transpose()?,
+                vel: vel.map(|v| vec3(v, BALL_VEL)).transpose()?,
+            }
+        }
+        "agent" => TrainerCommand::Agent(agent(e)?),
+        "select" => TrainerCommand::Select(selection(e)?),
+        "kill" => TrainerCommand::Kill(target_only(e)?),
+        "repos" => TrainerCommand::Repos(target_only(e)?),
+        "time" => {
+            let value = single(e, "time")?;
+            let t = number(value, "time (a finite number)")?;
+            if t < 0.0 {
+                return Err(out_of_range(value, "time"));
+            }
+            TrainerCommand::Time(t)
+        }
+        "score" => {
+            let [left, right] = fields(e, ["left", "right"])?;
+            TrainerCommand::Score {
+                left: left.map(|l| score(l, "left score")).transpose()?,
+                right: right.map(|r| score(r, "right score")).transpose()?,
+            }
+        }
+        "reqfullstate" => bare_command(e, TrainerCommand::RequestFullState)?,
+        "killsim" => bare_command(e, TrainerCommand::KillSim)?,
+        "getAck" => bare_command(e, TrainerCommand::GetAck)?,
+        "init" => bare_command(e, TrainerCommand::Init)?,
+        _ => TrainerCommand::Unknown(e.to_sexp()),
+    })
+}
+
+const BALL_POS: [&str; 3] = [
+    "ball pos x (a finite number)",
+    "ball pos y (a finite number)",
+    "ball pos z (a finite number)",
+];
+const BALL_VEL: [&str; 3] = [
+    "ball vel x (a finite number)",
+    "ball vel y (a finite number)",
+    "ball vel z (a finite number)",
+];
+const AGENT_POS: [&str; 3] = [
+    "agent pos x (a finite number)",
+    "agent pos y (a finite number)",
+    "agent pos z (a finite number)",
+];
+const AGENT_MOVE: [&str; 4] = [
+    "agent move x (a finite number)",
+    "agent move y (a finite number)",
+    "agent move z (a finite number)",
+    "agent move rotation (a finite number)",
+];
+
+fn bare_command(e: Expr<'_, '_>, command: TrainerCommand) -> Result<TrainerCommand, ParseError> {
+    no_args(e)?;
+    Ok(command)
+}
+
+fn out_of_range(e: Expr<'_, '_>, what: &'static str) -> ParseError {
+    e.error(ErrorKind::OutOfRange {
+        what,
+        value: Found::new(e.text()),
+    })
+}
+
+fn team(e: Expr<'_, '_>) -> Result<Team, ParseError> {
+    let text = bare(e, "team Left, Right or None")?;
+    Team::from_name(text).ok_or_else(|| {
+        e.error(ErrorKind::Unknown {
+            what: "team",
+            name: Found::new(text),
+        })
+    })
+}
+
+fn score(list: Expr<'_, '_>, what: &'static str) -> Result<i64, ParseError> {
+    let value = single(list, what)?;
+    let n = integer(value, what)?;
+    if n < 0 {
+        return Err(out_of_range(value, what));
+    }
+    Ok(n)
+}
+
+/// Reads a list of `N` numbers, each with its own name for errors.
+fn numbers_named<const N: usize>(
+    list: Expr<'_, '_>,
+    names: [&'static str; N],
+) -> Result<[f64; N], ParseError> {
+    let mut out = [0.0; N];
+    let mut args = list.args();
+    for (slot, what) in out.iter_mut().zip(names) {
+        *slot = number(decode::next(&mut args, list, what)?, what)?;
+    }
+    decode::finish(&mut args, "end of list")?;
+    Ok(out)
+}
+
+fn vec3(list: Expr<'_, '_>, names: [&'static str; 3]) -> Result<[f64; 3], ParseError> {
+    numbers_named(list, names)
+}
+
+/// Finds the named sub-lists of a command, in any order; anything else, or a name given
+/// twice, is an error.
+fn fields<'d, 'a, const N: usize>(
+    e: Expr<'d, 'a>,
+    names: [&'static str; N],
+) -> Result<[Option<Expr<'d, 'a>>; N], ParseError> {
+    let mut found: [Option<Expr<'d, 'a>>; N] = [None; N];
+    for arg in e.args() {
+        let head = arg
+            .head()
+            .ok_or_else(|| arg.expected("a (name value) parameter"))?;
+        let Some(i) = names.iter().position(|n| *n == head) else {
+            return Err(arg.error(ErrorKind::Unknown {
+                what: "parameter",
+                name: Found::new(head),
+            }));
+        };
+        let slot = found
+            .get_mut(i)
+            .ok_or_else(|| arg.expected("a parameter"))?;
+        if slot.is_some() {
+            return Err(arg.error(ErrorKind::Expected {
+                expected: "each parameter at most once",
+                found: Found::new(arg.text()),
+            }));
+        }
+        *slot = Some(arg);
+    }
+    Ok(found)
+}
+
+fn target(
+    team_list: Option<Expr<'_, '_>>,
+    unum: Option<Expr<'_, '_>>,
+) -> Result<Target, ParseError> {
+    Ok(Target {
+        team: team_list
+            .map(|t| single(t, "team Left, Right or None").and_then(team))
+            .transpose()?,
+        unum: unum
+            .map(|u| single(u, "uniform number").and_then(|v| integer(v, "uniform number")))
+            .transpose()?,
+    })
+}
+
+fn target_only(e: Expr<'_, '_>) -> Result<Target, ParseError> {
+    let [team, unum] = fields(e, ["team", "unum"])?;
+    target(team, unum)
+}
+
+fn agent(e: Expr<'_, '_>) -> Result<AgentCommand, ParseError> {
+    let [team, unum, pos, move_to, battery, temperature] =
+        fields(e, ["team", "unum", "pos", "move", "battery", "temperature"])?;
+    let one = |list: Expr<'_, '_>, what| single(list, what).and_then(|v| number(v, what));
+    Ok(AgentCommand {
+        target: target(team, unum)?,
+        pos: pos.map(|p| vec3(p, AGENT_POS)).transpose()?,
+        move_to: move_to
+            .map(|m| {
+                numbers_named(m, AGENT_MOVE).map(|[x, y, z, rot]| AgentMove {
+                    pos: [x, y, z],
+                    rot,
+                })
+            })
+            .transpose()?,
+        battery: battery
+            .map(|b| one(b, "battery (a finite number)"))
+            .transpose()?,
+        temperature: temperature
+            .map(|t| one(t, "temperature (a finite number)"))
+            .transpose()?,
+    })
+}
+
+fn selection(e: Expr<'_, '_>) -> Result<Selection, ParseError> {
+    let [team, unum] = fields(e, ["team", "unum"])?;
+    let t = target(team, unum)?;
+    match t {
+        Target {
+            team: None,
+            unum: None,
+        } => Ok(Selection::Next),
+        Target {
+            team: None,
+            unum: Some(-1),
+        } => Ok(Selection::Clear),
+        Target {
+            team: Some(team),
+            unum: Some(unum),
+        } => Ok(Selection::Player { team, unum }),
+        Target { team: None, .. } => Err(ParseError::new(
+            e.offset(),
+            ErrorKind::Missing("(team T) for (select (unum N))"),
+        )),
+        Target { unum: None, .. } => Err(ParseError::new(
+            e.offset(),
+            ErrorKind::Missing("(unum N) for (select (team T))"),
+        )),
+    }
+}

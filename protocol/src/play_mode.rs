@@ -59,7 +59,9 @@ impl PlayMode {
 
     /// Looks a mode up by its monitor code.
     pub fn from_code(code: i64) -> Option<PlayMode> {
-        usize::try_from(code).ok().and_then(|i| Self::ALL.get(i).copied())
+        usize::try_from(code)
+            .ok()
+            .and_then(|i| Self::ALL.get(i).copied())
     }
 }
 

@@ -255,19 +255,103 @@ impl fmt::Display for Perception {
     }
 }
 
-fn name_field(e: Expr<'_, '_>) -> Result<SmolStr, ParseError> {
-    match field_value(e, "n", "sensor name")? {
-        Some(v) => Ok(SmolStr::new(atom(v, "sensor name")?)),
-        None => Err(e.error(ErrorKind::Missing("(n NAME)"))),
+/// Walks the sub-lists `(KEY ...)` of a percept once, handing each to `f` with its key.
+fn for_each_field<'d, 'a>(
+    e: Expr<'d, 'a>,
+    mut f: impl FnMut(&'a str, Expr<'d, 'a>) -> Result<(), ParseError>,
+) -> Result<(), ParseError> {
+    for item in e.args() {
+        match item.head() {
+            Some(key) => f(key, item)?,
+            None => return Err(item.expected("(KEY VALUE...)")),
+        }
     }
+    Ok(())
 }
 
-fn required<'d, 'a>(
-    e: Expr<'d, 'a>,
-    name: &str,
+/// `(n NAME)`.
+fn name_of(item: Expr<'_, '_>) -> Result<SmolStr, ParseError> {
+    let mut args = item.args();
+    let name = atom(next(&mut args, item, "sensor name")?, "sensor name")?;
+    crate::decode::finish(&mut args, "end of list")?;
+    Ok(SmolStr::new(name))
+}
+
+fn missing<T>(e: Expr<'_, '_>, value: Option<T>, what: &'static str) -> Result<T, ParseError> {
+    value.ok_or_else(|| e.error(ErrorKind::Missing(what)))
+}
+
+/// A named three-axis sensor such as `(GYR (n torso) (rt X Y Z))`.
+fn parse_vector3(
+    e: Expr<'_, '_>,
+    key: &str,
     what: &'static str,
-) -> Result<Expr<'d, 'a>, ParseError> {
-    field(e, name).ok_or_else(|| e.error(ErrorKind::Missing(what)))
+) -> Result<Vector3Sensor, ParseError> {
+    let (mut name, mut value) = (None, None);
+    for_each_field(e, |k, item| {
+        if k == "n" {
+            name = Some(name_of(item)?);
+        } else if k == key {
+            value = Some(numbers::<3>(item, what)?);
+        }
+        Ok(())
+    })?;
+    Ok(Vector3Sensor {
+        name: missing(e, name, "(n NAME)")?,
+        value: missing(e, value, what)?,
+    })
+}
+
+fn parse_hinge(e: Expr<'_, '_>) -> Result<HingeJoint, ParseError> {
+    let (mut name, mut angle) = (None, None);
+    for_each_field(e, |k, item| {
+        match k {
+            "n" => name = Some(name_of(item)?),
+            "ax" => angle = Some(numbers::<1>(item, "joint angle")?[0]),
+            _ => {}
+        }
+        Ok(())
+    })?;
+    Ok(HingeJoint {
+        name: missing(e, name, "(n NAME)")?,
+        angle: missing(e, angle, "(ax A)")?,
+    })
+}
+
+fn parse_universal(e: Expr<'_, '_>) -> Result<UniversalJoint, ParseError> {
+    let (mut name, mut angle1, mut angle2) = (None, None, None);
+    for_each_field(e, |k, item| {
+        match k {
+            "n" => name = Some(name_of(item)?),
+            "ax1" => angle1 = Some(numbers::<1>(item, "joint angle")?[0]),
+            "ax2" => angle2 = Some(numbers::<1>(item, "joint angle")?[0]),
+            _ => {}
+        }
+        Ok(())
+    })?;
+    Ok(UniversalJoint {
+        name: missing(e, name, "(n NAME)")?,
+        angle1: missing(e, angle1, "(ax1 A)")?,
+        angle2: missing(e, angle2, "(ax2 A)")?,
+    })
+}
+
+fn parse_force(e: Expr<'_, '_>) -> Result<ForceResistance, ParseError> {
+    let (mut name, mut point, mut force) = (None, None, None);
+    for_each_field(e, |k, item| {
+        match k {
+            "n" => name = Some(name_of(item)?),
+            "c" => point = Some(numbers::<3>(item, "contact point")?),
+            "f" => force = Some(numbers::<3>(item, "force")?),
+            _ => {}
+        }
+        Ok(())
+    })?;
+    Ok(ForceResistance {
+        name: missing(e, name, "(n NAME)")?,
+        point: missing(e, point, "(c X Y Z)")?,
+        force: missing(e, force, "(f X Y Z)")?,
+    })
 }
 
 fn parse_percept(e: Expr<'_, '_>) -> Result<Percept, ParseError> {
@@ -275,34 +359,17 @@ fn parse_percept(e: Expr<'_, '_>) -> Result<Percept, ParseError> {
         return Ok(Percept::Other(e.to_sexp()));
     };
     Ok(match name {
+        "HJ" => Percept::HingeJoint(parse_hinge(e)?),
         "time" => {
-            let now = required(e, "now", "(now T)")?;
+            let now = field(e, "now").ok_or_else(|| e.error(ErrorKind::Missing("(now T)")))?;
             Percept::Time(numbers::<1>(now, "time")?[0])
         }
         "GS" => Percept::GameState(parse_game_state(e)?),
         "hear" => Percept::Hear(parse_hear(e)?),
-        "GYR" => Percept::Gyro(Vector3Sensor {
-            name: name_field(e)?,
-            value: numbers::<3>(required(e, "rt", "(rt X Y Z)")?, "angular rate")?,
-        }),
-        "ACC" => Percept::Accelerometer(Vector3Sensor {
-            name: name_field(e)?,
-            value: numbers::<3>(required(e, "a", "(a X Y Z)")?, "acceleration")?,
-        }),
-        "HJ" => Percept::HingeJoint(HingeJoint {
-            name: name_field(e)?,
-            angle: numbers::<1>(required(e, "ax", "(ax A)")?, "joint angle")?[0],
-        }),
-        "UJ" => Percept::UniversalJoint(UniversalJoint {
-            name: name_field(e)?,
-            angle1: numbers::<1>(required(e, "ax1", "(ax1 A)")?, "joint angle")?[0],
-            angle2: numbers::<1>(required(e, "ax2", "(ax2 A)")?, "joint angle")?[0],
-        }),
-        "FRP" => Percept::ForceResistance(ForceResistance {
-            name: name_field(e)?,
-            point: numbers::<3>(required(e, "c", "(c X Y Z)")?, "contact point")?,
-            force: numbers::<3>(required(e, "f", "(f X Y Z)")?, "force")?,
-        }),
+        "GYR" => Percept::Gyro(parse_vector3(e, "rt", "(rt X Y Z)")?),
+        "ACC" => Percept::Accelerometer(parse_vector3(e, "a", "(a X Y Z)")?),
+        "UJ" => Percept::UniversalJoint(parse_universal(e)?),
+        "FRP" => Percept::ForceResistance(parse_force(e)?),
         "See" => Percept::Vision(Vision::parse(e)?),
         "AgentState" => Percept::AgentState(AgentState {
             pan_tilt: field(e, "pan_tilt")

@@ -20,7 +20,7 @@ use crate::error::{ErrorKind, Found, ParseError};
 #[derive(Debug, Clone)]
 pub struct Document<'a> {
     src: &'a str,
-    nodes: Vec<Node<'a>>,
+    nodes: Vec<Node>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -30,15 +30,16 @@ enum Kind {
     Quoted,
 }
 
-/// One entry of the tape. A list's `end` is the index just past its last descendant, so
-/// siblings are found by jumping, never by searching. A list's `text` is its whole source,
-/// parentheses included; an atom's or quoted string's is its content.
+/// One entry of the tape, 16 bytes. `offset..offset + len` is the node's source: a list with
+/// its parentheses, an atom, or a quoted string's content (its opening quote is at `offset - 1`).
+/// A list's `end` is the index just past its last descendant, so siblings are found by
+/// jumping, never by searching.
 #[derive(Debug, Clone, Copy)]
-struct Node<'a> {
-    text: &'a str,
+struct Node {
     offset: u32,
-    kind: Kind,
+    len: u32,
     end: u32,
+    kind: Kind,
 }
 
 impl<'a> Document<'a> {
@@ -83,14 +84,23 @@ pub struct Expr<'d, 'a> {
 }
 
 impl<'d, 'a> Expr<'d, 'a> {
-    fn node(&self) -> Node<'a> {
+    fn node(&self) -> Node {
         // Views are only made from indices inside the tape.
         self.doc.nodes[self.index as usize]
     }
 
-    /// Byte offset of the expression in the message.
+    fn slice(&self, start: u32, len: u32) -> &'a str {
+        let start = start as usize;
+        self.doc.src.get(start..start + len as usize).unwrap_or("")
+    }
+
+    /// Byte offset of the expression in the message (of the opening quote for a quoted string).
     pub fn offset(&self) -> usize {
-        self.node().offset as usize
+        let node = self.node();
+        match node.kind {
+            Kind::Quoted => node.offset as usize - 1,
+            _ => node.offset as usize,
+        }
     }
 
     /// Whether the expression is a list.
@@ -106,7 +116,7 @@ impl<'d, 'a> Expr<'d, 'a> {
     /// The text of an atom or quoted string (without the quotes); `None` for a list.
     pub fn atom(&self) -> Option<&'a str> {
         let node = self.node();
-        (node.kind != Kind::List).then_some(node.text)
+        (node.kind != Kind::List).then(|| self.slice(node.offset, node.len))
     }
 
     /// The items of a list; nothing for an atom.
@@ -144,14 +154,8 @@ impl<'d, 'a> Expr<'d, 'a> {
     pub fn text(&self) -> &'a str {
         let node = self.node();
         match node.kind {
-            Kind::Atom | Kind::List => node.text,
-            Kind::Quoted => {
-                let start = node.offset as usize;
-                self.doc
-                    .src
-                    .get(start..start + node.text.len() + 2)
-                    .unwrap_or("")
-            }
+            Kind::Atom | Kind::List => self.slice(node.offset, node.len),
+            Kind::Quoted => self.slice(node.offset - 1, node.len + 2),
         }
     }
 
@@ -159,8 +163,8 @@ impl<'d, 'a> Expr<'d, 'a> {
     pub fn to_sexp(&self) -> Sexp {
         let node = self.node();
         match node.kind {
-            Kind::Atom => Sexp::Atom(node.text.to_owned()),
-            Kind::Quoted => Sexp::Quoted(node.text.to_owned()),
+            Kind::Atom => Sexp::Atom(self.slice(node.offset, node.len).to_owned()),
+            Kind::Quoted => Sexp::Quoted(self.slice(node.offset, node.len).to_owned()),
             // Depth is bounded by the parser's MAX_DEPTH, so this recursion is too.
             Kind::List => Sexp::List(self.items().map(|e| e.to_sexp()).collect()),
         }

@@ -6,9 +6,10 @@
 
 use nom::IResult;
 use nom::Parser;
-use nom::bytes::complete::{escaped, take_till1, take_while};
-use nom::character::complete::{anychar, char, none_of};
-use nom::combinator::{opt, recognize};
+use nom::branch::alt;
+use nom::bytes::complete::{tag, take, take_till1, take_while};
+use nom::combinator::recognize;
+use nom::multi::many0_count;
 use nom::sequence::delimited;
 
 use super::{Document, Kind, Node};
@@ -17,30 +18,43 @@ use crate::error::{ErrorKind, ParseError};
 /// The deepest nesting of lists the parser accepts.
 pub const MAX_DEPTH: usize = 64;
 
-/// SimSpark's separators. NUL counts too: SimSpark terminates messages with it internally and
-/// some old agents send one, so it must not end up inside an atom.
-fn is_space(c: char) -> bool {
-    matches!(c, ' ' | '\t' | '\n' | '\r' | '\x0b' | '\x0c' | '\0')
+/// Byte classes: SimSpark's separators, the three delimiters, and atom bytes. NUL counts as a
+/// separator: SimSpark terminates messages with it internally and some old agents send one,
+/// so it must not end up inside an atom. Bytes of multi-byte UTF-8 characters are atom bytes.
+const SPACE: u8 = 1;
+const DELIMITER: u8 = 2;
+
+const CLASS: [u8; 256] = {
+    let mut table = [0u8; 256];
+    let spaces = [b' ', b'\t', b'\n', b'\r', 0x0b, 0x0c, 0];
+    let mut i = 0;
+    while i < spaces.len() {
+        table[spaces[i] as usize] = SPACE | DELIMITER;
+        i += 1;
+    }
+    table[b'(' as usize] = DELIMITER;
+    table[b')' as usize] = DELIMITER;
+    table[b'"' as usize] = DELIMITER;
+    table
+};
+
+fn spaces(input: &[u8]) -> IResult<&[u8], &[u8]> {
+    take_while(|b: u8| CLASS[b as usize] & SPACE != 0)(input)
 }
 
-fn is_delimiter(c: char) -> bool {
-    is_space(c) || matches!(c, '(' | ')' | '"')
+fn atom(input: &[u8]) -> IResult<&[u8], &[u8]> {
+    take_till1(|b: u8| CLASS[b as usize] & DELIMITER != 0)(input)
 }
 
-fn spaces(input: &str) -> IResult<&str, &str> {
-    take_while(is_space)(input)
-}
-
-fn atom(input: &str) -> IResult<&str, &str> {
-    take_till1(is_delimiter)(input)
-}
-
-/// A double-quoted string; a backslash escapes the next character. Returns the raw contents.
-fn quoted(input: &str) -> IResult<&str, &str> {
+/// A double-quoted string; a backslash escapes the next byte. Returns the raw contents.
+fn quoted(input: &[u8]) -> IResult<&[u8], &[u8]> {
     delimited(
-        char('"'),
-        recognize(opt(escaped(none_of("\\\""), '\\', anychar))),
-        char('"'),
+        tag(&b"\""[..]),
+        recognize(many0_count(alt((
+            take_till1(|b: u8| b == b'"' || b == b'\\'),
+            recognize((tag(&b"\\"[..]), take(1usize))),
+        )))),
+        tag(&b"\""[..]),
     )
     .parse(input)
 }
@@ -50,17 +64,18 @@ pub fn parse_document(src: &str) -> Result<Document<'_>, ParseError> {
     if u32::try_from(src.len()).is_err() {
         return Err(ParseError::new(0, ErrorKind::TooLong));
     }
-    // About one node per six bytes in a perception; one allocation in the common case.
-    let mut nodes: Vec<Node<'_>> = Vec::with_capacity(src.len() / 6 + 4);
+    // A perception has about one node per three bytes; one allocation in the common case.
+    let mut nodes: Vec<Node> = Vec::with_capacity(src.len() / 3 + 8);
     let mut open: Vec<u32> = Vec::new();
-    let mut rest = src;
+    let bytes = src.as_bytes();
+    let mut rest = bytes;
     loop {
         rest = match spaces(rest) {
             Ok((r, _)) => r,
             Err(_) => rest,
         };
-        let offset = src.len() - rest.len();
-        let Some(first) = rest.as_bytes().first() else {
+        let offset = bytes.len() - rest.len();
+        let Some(first) = rest.first() else {
             break;
         };
         match first {
@@ -70,10 +85,10 @@ pub fn parse_document(src: &str) -> Result<Document<'_>, ParseError> {
                 }
                 open.push(nodes.len() as u32);
                 nodes.push(Node {
-                    text: "",
                     offset: offset as u32,
-                    kind: Kind::List,
+                    len: 0,
                     end: 0,
+                    kind: Kind::List,
                 });
                 rest = &rest[1..];
             }
@@ -84,20 +99,20 @@ pub fn parse_document(src: &str) -> Result<Document<'_>, ParseError> {
                 let end = nodes.len() as u32;
                 if let Some(node) = nodes.get_mut(start as usize) {
                     node.end = end;
-                    node.text = src.get(node.offset as usize..=offset).unwrap_or("");
+                    node.len = offset as u32 + 1 - node.offset;
                 }
                 rest = &rest[1..];
             }
             b'"' => match quoted(rest) {
-                Ok((r, text)) => {
-                    push_leaf(&mut nodes, text, offset, Kind::Quoted);
+                Ok((r, content)) => {
+                    push_leaf(&mut nodes, offset + 1, content.len(), Kind::Quoted);
                     rest = r;
                 }
                 Err(_) => return Err(ParseError::new(offset, ErrorKind::UnclosedString)),
             },
             _ => match atom(rest) {
-                Ok((r, text)) => {
-                    push_leaf(&mut nodes, text, offset, Kind::Atom);
+                Ok((r, content)) => {
+                    push_leaf(&mut nodes, offset, content.len(), Kind::Atom);
                     rest = r;
                 }
                 // `atom` only fails on a delimiter, and every delimiter is handled above.
@@ -114,12 +129,12 @@ pub fn parse_document(src: &str) -> Result<Document<'_>, ParseError> {
     Ok(Document { src, nodes })
 }
 
-fn push_leaf<'a>(nodes: &mut Vec<Node<'a>>, text: &'a str, offset: usize, kind: Kind) {
+fn push_leaf(nodes: &mut Vec<Node>, offset: usize, len: usize, kind: Kind) {
     let end = nodes.len() as u32 + 1;
     nodes.push(Node {
-        text,
         offset: offset as u32,
-        kind,
+        len: len as u32,
         end,
+        kind,
     });
 }

@@ -1,0 +1,37 @@
+//! Arbitrary bytes through the s-expression parser and every typed decoder built on it: no
+//! panic, errors inside the input, and whatever parses formats to text that parses again to
+//! the same value.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+use spark_protocol::Document;
+use spark_protocol::agent::{Command, Perception};
+
+fuzz_target!(|data: &[u8]| {
+    match Document::parse_bytes(data) {
+        Ok(doc) => {
+            let owned = doc.to_sexps();
+            let mut text = String::new();
+            spark_protocol::sexp::write_message(&mut text, &owned);
+            let again = Document::parse(&text).expect("written s-expressions parse");
+            assert_eq!(again.to_sexps(), owned);
+        }
+        Err(e) => assert!(e.offset <= data.len()),
+    }
+    if let Ok(p) = Perception::parse(data) {
+        let text = p.to_string();
+        let again = Perception::parse(text.as_bytes()).expect("formatted perception parses");
+        assert_eq!(again.to_string(), text);
+    }
+    if let Ok(commands) = Command::parse_message(data) {
+        let commands: Vec<Command> = commands.into_iter().flatten().collect();
+        let mut text = String::new();
+        Command::write_message(&commands, &mut text);
+        let again: Vec<Command> = Command::parse_message(text.as_bytes())
+            .expect("formatted commands parse")
+            .into_iter()
+            .collect::<Result<_, _>>()
+            .expect("every formatted command parses");
+        assert_eq!(again, commands);
+    }
+});

@@ -191,3 +191,36 @@ fn game_state_accumulates() {
     assert_eq!(FoulType::from_code(9), FoulType::Other(9));
     assert_eq!(FoulType::Other(9).code(), 9);
 }
+
+#[test]
+fn deepest_nesting_the_parser_allows() {
+    // The scene list, the nodes, and (in the full state) the innermost SLT list.
+    let depth = crate::sexp::MAX_DEPTH - 2;
+    let partial = format!(
+        "((time 0))(RDS 0 1)({}{})",
+        "(nd".repeat(depth),
+        ")".repeat(depth)
+    );
+    let full = format!(
+        "((time 0))(RSG 0 1)({}{})",
+        "(nd TRF (SLT 1 0 0 0 0 1 0 0 0 0 1 0 0 0 1 1)".repeat(depth),
+        ")".repeat(depth)
+    );
+    let mut state = SceneState::new();
+    state.update(round_trip(&full)).unwrap();
+    state.update(round_trip(&partial)).unwrap();
+    let mut deepest = [0.0; 3];
+    visit_world(state.scene.as_deref().unwrap(), |_, _, w| {
+        deepest = w.position()
+    });
+    assert_eq!(deepest, [0.0, 0.0, depth as f64]);
+    let too_deep = format!(
+        "((time 0))(RDS 0 1)({}{})",
+        "(nd".repeat(depth + 2),
+        ")".repeat(depth + 2)
+    );
+    assert!(matches!(
+        MonitorMessage::parse(&too_deep).unwrap_err().kind,
+        ErrorKind::TooDeep(_)
+    ));
+}

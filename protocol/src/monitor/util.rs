@@ -11,11 +11,13 @@ use crate::number::{parse_f64, write_g6, write_i64};
 use crate::sexp::{Expr, Items};
 
 /// Reads a finite number; `nan`/`inf` and garbage are both "expected `what`", so the error
-/// names the field.
+/// names the field. The finiteness check is needed on top of `parse_f64`'s grammar: a
+/// decimal too large for an `f64` (`1e999`) parses to infinity.
 pub(crate) fn number(e: Expr<'_, '_>, what: &'static str) -> Result<f64, ParseError> {
     e.atom()
         .filter(|_| !e.is_quoted())
         .and_then(parse_f64)
+        .filter(|v| v.is_finite())
         .ok_or_else(|| e.expected(what))
 }
 

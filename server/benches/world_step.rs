@@ -1,0 +1,2 @@
+//! Bare physics step rate (work in progress).
+fn main() {}

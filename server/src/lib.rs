@@ -1,0 +1,5 @@
+//! Spark-RS server: SimSpark's agent protocol over a rapier3d world.
+//!
+//! The crate is split along the seam in `DESIGN.md`: [`world`] is the physics (no I/O).
+
+pub mod world;

@@ -1,0 +1,1 @@
+//! The physics world (rapier3d, no I/O). Work in progress.

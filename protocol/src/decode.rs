@@ -15,11 +15,14 @@ use crate::sexp::{Expr, Items};
 pub fn number(e: Expr<'_, '_>, what: &'static str) -> Result<f64, ParseError> {
     match e.atom() {
         Some(text) => parse_f64(text).ok_or_else(|| {
-            if matches!(
-                text.to_ascii_lowercase().trim_start_matches(['+', '-']),
-                "nan" | "inf" | "infinity"
-            ) {
-                e.error(ErrorKind::NotFinite(Found::new(text)))
+            let lower = text.to_ascii_lowercase();
+            let unsigned = lower.trim_start_matches(['+', '-']);
+            let overflows = text.parse::<f64>().is_ok_and(|v| v.is_infinite());
+            if matches!(unsigned, "nan" | "inf" | "infinity") || overflows {
+                e.error(ErrorKind::NotFinite {
+                    what,
+                    value: Found::new(text),
+                })
             } else {
                 e.expected(what)
             }

@@ -63,9 +63,14 @@ pub enum ErrorKind {
         /// The name (shortened to at most 40 characters).
         name: Found,
     },
-    /// A number that is NaN or infinite where only finite values make sense.
-    #[error("`{0}` is not a finite number")]
-    NotFinite(Found),
+    /// A number that is NaN or infinite (or overflows) where only finite values make sense.
+    #[error("{what} must be a finite number, found {value}")]
+    NotFinite {
+        /// Which value.
+        what: &'static str,
+        /// The value as written (shortened).
+        value: Found,
+    },
     /// A value that parses but is out of its allowed range.
     #[error("{what} out of range: {value}")]
     OutOfRange {

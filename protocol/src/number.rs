@@ -20,8 +20,9 @@ const EXACT_POW10: [f64; 23] = [
 
 /// Parses a decimal number: `[+-]digits[.digits][(e|E)[+-]digits]`, also `.5` and `5.`.
 ///
-/// Returns `None` for anything else, including `nan`, `inf` and hexadecimal floats. The result
-/// is correctly rounded. Plain decimals with at most 15 significant digits (everything SimSpark
+/// Returns `None` for anything else, including `nan`, `inf`, hexadecimal floats and numbers too
+/// large for an `f64` (`1e999`), so every value it returns is finite. The result is correctly
+/// rounded. Plain decimals with at most 15 significant digits (everything SimSpark
 /// and agents write) take a fast exact path: the digits as an integer divided by a power of ten,
 /// both exact in an `f64`, gives the correctly rounded quotient (Clinger's fast path).
 pub fn parse_f64(text: &str) -> Option<f64> {
@@ -83,7 +84,8 @@ pub fn parse_f64(text: &str) -> Option<f64> {
     if i != bytes.len() {
         return None;
     }
-    text.parse::<f64>().ok()
+    // `1e999` is grammatical but overflows: refuse it like `inf`.
+    text.parse::<f64>().ok().filter(|v| v.is_finite())
 }
 
 /// Parses a decimal integer (`[+-]digits`) that fits an `i64`.

@@ -10,6 +10,17 @@
 //! Unlike SimSpark (C `atof`), numbers are read strictly: `nan`, `inf` and garbage are errors
 //! that name the field, so a trainer can never teleport a robot to NaN.
 //!
+//! # Spark-RS extensions
+//!
+//! Two commands SimSpark does not have, for training (spark-server's README has the details):
+//!
+//! - `(setJoints (team T) (unum N) (NAME DEG)... [(standing 0|1)])`: [`JointAngles`], set joint
+//!   angles (degrees, by perceptor or effector name) with zero joint velocities in one cycle;
+//!   `standing` (default 1) re-seats the robot on the ground afterwards.
+//! - `(groundTruth [(team T)] [(unum N)] [(enable 0|1)])`: [`TrainerCommand::GroundTruth`],
+//!   add the torso's exact pose to the perceptions of the robots named (all robots when
+//!   neither team nor number is given; `enable` defaults to 1).
+//!
 //! # Extending
 //!
 //! [`TrainerCommand`] is `#[non_exhaustive]`. A project extension (say, setting a robot's
@@ -25,6 +36,8 @@ mod tests;
 pub use parse::{commands_of, parse_commands};
 
 use std::fmt;
+
+use smol_str::SmolStr;
 
 use crate::error::ParseError;
 use crate::play_mode::PlayMode;
@@ -161,6 +174,18 @@ pub struct AgentCommand {
     pub temperature: Option<f64>,
 }
 
+/// `(setJoints ...)`: the Spark-RS joint-pose extension (see the module doc).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct JointAngles {
+    /// Which robot(s): every robot matching the parts given.
+    pub target: Target,
+    /// Joint name (perceptor like `rlj3` or effector like `rle3`) and angle in degrees, in
+    /// the order given; each name at most once.
+    pub angles: Vec<(SmolStr, f64)>,
+    /// Re-seat the robot on the ground afterwards (`(standing 1)`, the default).
+    pub standing: bool,
+}
+
 /// One trainer command.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -203,6 +228,16 @@ pub enum TrainerCommand {
     GetAck,
     /// `(init)`: RoboViz sends it on connecting; the server ignores it.
     Init,
+    /// Spark-RS extension `(setJoints ...)`: set joint angles with zero velocities.
+    SetJoints(JointAngles),
+    /// Spark-RS extension `(groundTruth [(team T)] [(unum N)] [(enable 0|1)])`: turn the
+    /// ground-truth predicates (`mypos`, `myorien`, `myquat`) on or off for the robots named.
+    GroundTruth {
+        /// Which robots (neither part: all, including later ones).
+        target: Target,
+        /// On or off.
+        enable: bool,
+    },
     /// A command this crate does not know, kept whole so it can be logged and ignored.
     Unknown(Sexp),
 }

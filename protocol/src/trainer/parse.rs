@@ -2,11 +2,13 @@
 
 use crate::decode;
 use crate::error::{ErrorKind, Found, ParseError};
-use crate::monitor::util::{bare, integer, no_args, number, single};
+use crate::monitor::util::{bare, flag, integer, no_args, number, single};
 use crate::play_mode::PlayMode;
 use crate::sexp::{Document, Expr};
 
-use super::{AgentCommand, AgentMove, Selection, Target, Team, TrainerCommand};
+use smol_str::SmolStr;
+
+use super::{AgentCommand, AgentMove, JointAngles, Selection, Target, Team, TrainerCommand};
 
 /// Parses every top-level predicate of a message: one `Result` each, in order.
 ///
@@ -73,6 +75,17 @@ pub(super) fn command(e: Expr<'_, '_>) -> Result<TrainerCommand, ParseError> {
         "killsim" => bare_command(e, TrainerCommand::KillSim)?,
         "getAck" => bare_command(e, TrainerCommand::GetAck)?,
         "init" => bare_command(e, TrainerCommand::Init)?,
+        "setJoints" => TrainerCommand::SetJoints(joint_angles(e)?),
+        "groundTruth" => {
+            let [team, unum, enable] = fields(e, ["team", "unum", "enable"])?;
+            TrainerCommand::GroundTruth {
+                target: target(team, unum)?,
+                enable: enable
+                    .map(|v| single(v, "enable 0 or 1").and_then(|v| flag(v, "enable 0 or 1")))
+                    .transpose()?
+                    .unwrap_or(true),
+            }
+        }
         _ => TrainerCommand::Unknown(e.to_sexp()),
     })
 }
@@ -247,4 +260,50 @@ fn selection(e: Expr<'_, '_>) -> Result<Selection, ParseError> {
             ErrorKind::Missing("(unum N) for (select (team T))"),
         )),
     }
+}
+
+/// `(setJoints (team T) (unum N) (NAME DEG)... (standing 0|1))`: `team`, `unum` and
+/// `standing` are reserved; every other sub-list is one joint with one finite angle.
+fn joint_angles(e: Expr<'_, '_>) -> Result<JointAngles, ParseError> {
+    let (mut team, mut unum, mut standing) = (None, None, None);
+    let mut angles: Vec<(SmolStr, f64)> = Vec::new();
+    for arg in e.args() {
+        let head = arg
+            .head()
+            .ok_or_else(|| arg.expected("a (name value) parameter"))?;
+        let slot = match head {
+            "team" => &mut team,
+            "unum" => &mut unum,
+            "standing" => &mut standing,
+            joint => {
+                if angles.iter().any(|(n, _)| n == joint) {
+                    return Err(arg.error(ErrorKind::Expected {
+                        expected: "each joint at most once",
+                        found: Found::new(arg.text()),
+                    }));
+                }
+                let angle = number(
+                    single(arg, "joint angle")?,
+                    "joint angle (a finite number of degrees)",
+                )?;
+                angles.push((SmolStr::new(joint), angle));
+                continue;
+            }
+        };
+        if slot.is_some() {
+            return Err(arg.error(ErrorKind::Expected {
+                expected: "each parameter at most once",
+                found: Found::new(arg.text()),
+            }));
+        }
+        *slot = Some(arg);
+    }
+    Ok(JointAngles {
+        target: target(team, unum)?,
+        angles,
+        standing: standing
+            .map(|s| single(s, "standing 0 or 1").and_then(|v| flag(v, "standing 0 or 1")))
+            .transpose()?
+            .unwrap_or(true),
+    })
 }

@@ -48,3 +48,62 @@ fn teams_and_codes() {
     assert_eq!(err.offset, 9);
     assert!(matches!(err.kind, ErrorKind::Unknown { what: "team", .. }));
 }
+
+#[test]
+fn set_joints_extension() {
+    let cmd =
+        TrainerCommand::parse("(setJoints (unum 3) (hj1 -20.5) (team Left) (rle3 45))").unwrap();
+    assert_eq!(
+        cmd,
+        TrainerCommand::SetJoints(JointAngles {
+            target: Target::player(Team::Left, 3),
+            angles: vec![("hj1".into(), -20.5), ("rle3".into(), 45.0)],
+            standing: true,
+        })
+    );
+    assert_eq!(
+        cmd.to_string(),
+        "(setJoints (team Left) (unum 3) (hj1 -20.5) (rle3 45))"
+    );
+    let cmd =
+        TrainerCommand::parse("(setJoints (team Right) (unum 1) (standing 0) (llj4 10))").unwrap();
+    assert_eq!(
+        cmd.to_string(),
+        "(setJoints (team Right) (unum 1) (llj4 10) (standing 0))"
+    );
+    assert_eq!(TrainerCommand::parse(&cmd.to_string()).unwrap(), cmd);
+    for bad in [
+        "(setJoints (team Left) (unum 1) (hj1 nan))",
+        "(setJoints (team Left) (unum 1) (hj1 1) (hj1 2))",
+        "(setJoints (team Left) (unum 1) (hj1))",
+        "(setJoints (team Left) (unum 1) (standing 2))",
+        "(setJoints (team Left) (team Left) (hj1 1))",
+        "(setJoints hj1)",
+    ] {
+        assert!(TrainerCommand::parse(bad).is_err(), "{bad}");
+    }
+}
+
+#[test]
+fn ground_truth_extension() {
+    let cmd = TrainerCommand::parse("(groundTruth)").unwrap();
+    assert_eq!(
+        cmd,
+        TrainerCommand::GroundTruth {
+            target: Target::SELECTED,
+            enable: true
+        }
+    );
+    assert_eq!(cmd.to_string(), "(groundTruth (enable 1))");
+    let cmd = TrainerCommand::parse("(groundTruth (enable 0) (team Right) (unum 2))").unwrap();
+    assert_eq!(
+        cmd,
+        TrainerCommand::GroundTruth {
+            target: Target::player(Team::Right, 2),
+            enable: false
+        }
+    );
+    assert_eq!(TrainerCommand::parse(&cmd.to_string()).unwrap(), cmd);
+    assert!(TrainerCommand::parse("(groundTruth (enable yes))").is_err());
+    assert!(TrainerCommand::parse("(groundTruth (colour red))").is_err());
+}

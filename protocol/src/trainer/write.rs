@@ -76,6 +76,26 @@ pub(super) fn command(out: &mut String, command: &TrainerCommand) {
         TrainerCommand::KillSim => out.push_str("(killsim)"),
         TrainerCommand::GetAck => out.push_str("(getAck)"),
         TrainerCommand::Init => out.push_str("(init)"),
+        TrainerCommand::SetJoints(j) => {
+            out.push_str("(setJoints");
+            target(out, &j.target);
+            for (name, angle) in &j.angles {
+                sub_numbers(out, name, &[*angle]);
+            }
+            if !j.standing {
+                out.push_str(" (standing 0)");
+            }
+            out.push(')');
+        }
+        TrainerCommand::GroundTruth { target: t, enable } => {
+            out.push_str("(groundTruth");
+            target(out, t);
+            out.push_str(if *enable {
+                " (enable 1))"
+            } else {
+                " (enable 0))"
+            });
+        }
         TrainerCommand::Unknown(sexp) => {
             let _ = write!(out, "{sexp}");
         }

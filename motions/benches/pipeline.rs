@@ -1,0 +1,2 @@
+//! Pipeline speed bench.
+fn main() {}

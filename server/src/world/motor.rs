@@ -1,0 +1,131 @@
+//! Joint motors (SimSpark's hinge effector, §3.2) and per-body drag.
+//!
+//! ODE's motor drives the joint towards a target velocity with at most FMax. rapier's own joint
+//! motors on multibodies are solved iteratively and drift (PHYSICS-NOTES.md), so the motor is
+//! written as what the articulated-body solver integrates implicitly: a damping `d` on the DoF
+//! (force −d·q̇⁺, implicit) plus a feed-forward torque d·v_cmd about the hinge axis (plus on
+//! the child, minus on the parent, so only that DoF feels it). Together: d·(v_cmd − q̇⁺), a
+//! velocity servo of gain `d`. With `D` the configured gain, `d = D` while `D·|v_cmd − q̇|` stays
+//! within FMax, else `d = FMax / |v_cmd − q̇|`, so the torque at the current velocity is exactly
+//! FMax — the cap is real (a 0.2 N·m cap lets the Nao collapse, 10 N·m holds it).
+//!
+//! rapier keeps user forces until they are reset, so every substep starts by resetting them.
+
+use rapier3d::prelude::*;
+
+use super::WorldError;
+use super::build::{Kind, Robot};
+use super::convert::{rot_from_r, vec_from_r, vec_to_r};
+
+/// Stores a hinge command (clamped to the joint's max speed; ignored while the joint is at or
+/// past a stop if `guard`).
+pub(crate) fn command_hinge(
+    phys: &PhysicsWorld,
+    robot: &mut Robot,
+    effector: &str,
+    rad_s: f64,
+    guard: bool,
+) -> Result<(), WorldError> {
+    let dofs = joint_dofs(robot, effector, Kind::Hinge)?;
+    command_dof(phys, robot, dofs[0], rad_s, guard, effector);
+    Ok(())
+}
+
+/// Stores a universal joint command (axis 1, axis 2).
+pub(crate) fn command_universal(
+    phys: &PhysicsWorld,
+    robot: &mut Robot,
+    effector: &str,
+    rad_s: [f64; 2],
+    guard: bool,
+) -> Result<(), WorldError> {
+    let dofs = joint_dofs(robot, effector, Kind::Universal)?;
+    for (k, v) in rad_s.into_iter().enumerate() {
+        command_dof(phys, robot, dofs[k], v, guard, effector);
+    }
+    Ok(())
+}
+
+/// The DoF indices of the joint driven by `effector`, checking its kind.
+fn joint_dofs(robot: &Robot, effector: &str, kind: Kind) -> Result<Vec<usize>, WorldError> {
+    let j = robot
+        .joints
+        .iter()
+        .find(|j| j.effector.as_deref() == Some(effector))
+        .ok_or_else(|| WorldError::UnknownEffector(effector.to_string()))?;
+    if j.kind != kind {
+        return Err(WorldError::WrongJointKind {
+            effector: effector.to_string(),
+            kind: j.kind.name(),
+        });
+    }
+    Ok(j.dofs.clone())
+}
+
+fn command_dof(phys: &PhysicsWorld, robot: &mut Robot, d: usize, v: f64, guard: bool, eff: &str) {
+    let dof = &mut robot.dofs[d];
+    if guard {
+        let (q, _) = Robot::dof_state(phys, dof);
+        if !(q > dof.lo && q < dof.hi) {
+            tracing::trace!(effector = eff, q, "range guard: command at a stop ignored");
+            return;
+        }
+    }
+    dof.v_cmd = v.clamp(-dof.max_speed, dof.max_speed);
+}
+
+/// Sets this substep's motor damping and torques and the drag, after resetting user forces.
+pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64) {
+    for link in &robot.links {
+        let Some(rb) = phys.bodies.get_mut(link.handle) else { continue };
+        rb.reset_forces(false);
+        rb.reset_torques(false);
+        let (lin, ang) = link.drag;
+        if lin != 0.0 || ang != 0.0 {
+            let v = vec_from_r(rb.linvel());
+            let w = vec_from_r(rb.angvel());
+            rb.add_force(vec_to_r(&(v * -lin)), false);
+            rb.add_torque(vec_to_r(&(w * -ang)), false);
+        }
+    }
+    let root = robot.links[robot.root].handle;
+    let Some(mb_id) = phys.multibody_joints.rigid_body_link(root).map(|l| l.multibody) else {
+        return;
+    };
+    // (assembly id, damping) per DoF, computed before the multibody is borrowed mutably.
+    let mut damping = Vec::with_capacity(robot.dofs.len());
+    for dof in &robot.dofs {
+        let (_, qd) = Robot::dof_state(phys, dof);
+        let err = (dof.v_cmd - qd).abs();
+        let d = if gain * err > dof.fmax {
+            dof.fmax / err
+        } else {
+            gain
+        };
+        let d = if d.is_finite() { d } else { 0.0 };
+        let assembly = phys
+            .multibody_joints
+            .rigid_body_link(dof.child)
+            .and_then(|id| {
+                let mb = phys.multibody_joints.get_multibody(id.multibody)?;
+                Some(mb.link(id.id)?.assembly_id())
+            });
+        damping.push((assembly, d));
+        if dof.v_cmd != 0.0 && d != 0.0 {
+            let parent_rot = rot_from_r(*phys.bodies[dof.parent].rotation());
+            let tau = vec_to_r(&(parent_rot * dof.axis_parent * (d * dof.v_cmd)));
+            phys.bodies[dof.child].add_torque(tau, false);
+            phys.bodies[dof.parent].add_torque(-tau, false);
+        }
+    }
+    if let Some(mb) = phys.multibody_joints.get_multibody_mut(mb_id) {
+        let dv = mb.damping_mut();
+        for (assembly, d) in damping {
+            if let Some(a) = assembly
+                && a < dv.len()
+            {
+                dv[a] = d as f32;
+            }
+        }
+    }
+}

@@ -1,0 +1,144 @@
+//! Placement: spawn, beam/init, trainer moves and the joint-angle training extension.
+//!
+//! SimSpark builds the robot in the air and `init`/`beam` put the torso at z = 0.4 whatever the
+//! leg length (quirks 10-11: free fall, or feet inside the ground for types 1 and 3). Here every
+//! placement is exact: the robot's lowest collider point is put at z = 0 and all velocities are
+//! zeroed, so a standing robot starts at rest.
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+
+use super::WorldError;
+use super::build::{Kind, Robot};
+use super::convert::{pose_from_r, pose_to_r};
+
+/// Upright torso pose at `pos` with yaw `yaw_deg` about world z (0 = the model's orientation,
+/// whose forward axis, local +y, is world +y).
+pub(crate) fn upright(robot: &Robot, pos: Vector3<f64>, yaw_deg: f64) -> Isometry3<f64> {
+    let yaw = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw_deg.to_radians());
+    Isometry3::from_parts(Translation3::from(pos), yaw * robot.root_rot0)
+}
+
+/// Moves the whole robot rigidly so its torso has `pose`, keeping joint angles, zeroing every
+/// velocity.
+pub(crate) fn set_root_pose(phys: &mut PhysicsWorld, robot: &mut Robot, pose: Isometry3<f64>) {
+    let root = robot.links[robot.root].handle;
+    if let Some(rb) = phys.bodies.get_mut(root) {
+        rb.set_position(pose_to_r(&pose), true);
+    }
+    refresh(phys, robot);
+}
+
+/// Zeroes velocities and recomputes every link pose from the root pose and joint coordinates,
+/// so poses read back at once (not only after the next step).
+fn refresh(phys: &mut PhysicsWorld, robot: &mut Robot) {
+    for link in &robot.links {
+        if let Some(rb) = phys.bodies.get_mut(link.handle) {
+            rb.set_linvel(Vector::ZERO, true);
+            rb.set_angvel(Vector::ZERO, true);
+        }
+    }
+    let root = robot.links[robot.root].handle;
+    if let Some(id) = phys.multibody_joints.rigid_body_link(root).map(|l| l.multibody)
+        && let Some(mb) = phys.multibody_joints.get_multibody_mut(id)
+    {
+        mb.generalized_velocity_mut().fill(0.0);
+        mb.forward_kinematics(&phys.bodies, true);
+        mb.update_rigid_bodies(&mut phys.bodies, true);
+    }
+    robot.reset_history();
+}
+
+/// Upright at (x, y) with yaw, lowest point at z = 0.
+pub(crate) fn place_standing(
+    phys: &mut PhysicsWorld,
+    robot: &mut Robot,
+    x: f64,
+    y: f64,
+    yaw_deg: f64,
+) {
+    let pose = upright(robot, Vector3::new(x, y, 0.0), yaw_deg);
+    set_root_pose(phys, robot, pose);
+    seat(phys, robot);
+}
+
+/// Shifts the robot vertically so its lowest point is at z = 0.
+fn seat(phys: &mut PhysicsWorld, robot: &mut Robot) {
+    let low = robot.lowest_point(phys);
+    if low.is_finite() {
+        let mut pose = robot.torso_pose(phys);
+        pose.translation.vector.z -= low;
+        set_root_pose(phys, robot, pose);
+    }
+}
+
+/// Sets joint angles (radians, clamped to the stops) with zero velocities, torso pose kept,
+/// then re-seats the robot on the ground if `standing`. All-or-nothing: names and numbers are
+/// checked before anything changes.
+pub(crate) fn set_joint_angles(
+    phys: &mut PhysicsWorld,
+    robot: &mut Robot,
+    angles: &[(&str, f64)],
+    standing: bool,
+) -> Result<(), WorldError> {
+    let mut targets = Vec::with_capacity(angles.len());
+    for &(name, a) in angles {
+        if !a.is_finite() {
+            return Err(WorldError::NonFinite {
+                what: format!("angle of {name}"),
+            });
+        }
+        let d = resolve(robot, name).ok_or_else(|| WorldError::UnknownJoint(name.to_string()))?;
+        let dof = &robot.dofs[d];
+        targets.push((d, a.clamp(dof.lo, dof.hi)));
+    }
+    let root = robot.links[robot.root].handle;
+    let Some(id) = phys.multibody_joints.rigid_body_link(root).map(|l| l.multibody) else {
+        return Ok(());
+    };
+    // Generalized displacement: target − current on each named DoF, 0 elsewhere.
+    let mut disp: Vec<(usize, f32)> = Vec::with_capacity(targets.len());
+    for (d, target) in targets {
+        let dof = &robot.dofs[d];
+        let (q, _) = Robot::dof_state(phys, dof);
+        let Some(assembly) = phys.multibody_joints.rigid_body_link(dof.child).and_then(|l| {
+            let mb = phys.multibody_joints.get_multibody(l.multibody)?;
+            Some(mb.link(l.id)?.assembly_id())
+        }) else {
+            continue;
+        };
+        disp.push((assembly, (target - q) as f32));
+    }
+    if let Some(mb) = phys.multibody_joints.get_multibody_mut(id) {
+        let mut v = vec![0.0f32; mb.ndofs()];
+        for (a, dq) in disp {
+            if let Some(slot) = v.get_mut(a) {
+                *slot += dq;
+            }
+        }
+        mb.apply_displacements(&v);
+    }
+    let torso = pose_from_r(phys.bodies[root].position());
+    set_root_pose(phys, robot, torso);
+    if standing {
+        seat(phys, robot);
+    }
+    Ok(())
+}
+
+/// The DoF index for a perceptor or effector name (`NAME:2` = a universal joint's axis 2).
+fn resolve(robot: &Robot, name: &str) -> Option<usize> {
+    let (base, axis) = match name.rsplit_once(':') {
+        Some((b, "1")) => (b, 0),
+        Some((b, "2")) => (b, 1),
+        _ => (name, 0),
+    };
+    let j = robot.joints.iter().find(|j| {
+        j.perceptor.as_deref() == Some(base) || j.effector.as_deref() == Some(base)
+    })?;
+    match j.kind {
+        Kind::Fixed => None,
+        Kind::Hinge if axis != 0 => None,
+        _ => j.dofs.get(axis).copied(),
+    }
+}

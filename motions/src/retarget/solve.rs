@@ -1,0 +1,412 @@
+//! The per-frame retargeting solve.
+
+use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+
+use super::map::{JointMap, SideIdx};
+use super::source::{SourceTrack, torso_frame};
+use crate::bvh::Bvh;
+use crate::clip::{Clip, Contacts, DT, Effectors, Frame, TorsoPose, arr};
+use crate::error::MotionError;
+use crate::nao::{IkSolver, LimbSites, NaoModel, OrientTask, PointTask};
+use crate::quality::support::{convex_hull, inside_or_project};
+
+/// Retargeting options.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RetargetOptions {
+    /// Joint map; `None` = built-in by detection, else guessed from names.
+    pub map: Option<JointMap>,
+    /// IK settings.
+    pub ik: IkSolver,
+    /// Keep the centre of mass over the support polygon where both feet stand.
+    pub balance: bool,
+    /// Inner margin of the support polygon used for balancing (m).
+    pub support_margin: f64,
+    /// Clip name (defaults to the caller's choice).
+    pub name: String,
+    /// Source description stored in the clip.
+    pub source: Option<String>,
+}
+
+impl Default for RetargetOptions {
+    fn default() -> Self {
+        RetargetOptions {
+            map: None,
+            ik: IkSolver::default(),
+            balance: true,
+            support_margin: 0.012,
+            name: "clip".into(),
+            source: None,
+        }
+    }
+}
+
+/// Reads, maps and retargets a BVH file.
+pub fn retarget_bvh(
+    bvh: &Bvh,
+    model: &NaoModel,
+    opts: &RetargetOptions,
+) -> Result<Clip, MotionError> {
+    let map = match &opts.map {
+        Some(m) => m.clone(),
+        None => JointMap::detect(&crate::skeleton::Skeleton::from_bvh(bvh))?,
+    };
+    tracing::debug!(convention = %map.convention, "joint map");
+    let track = SourceTrack::build(bvh, &map, DT)?;
+    retarget(&track, model, opts)
+}
+
+struct LegTargets {
+    knee: Point3<f64>,
+    ankle: Point3<f64>,
+    foot: UnitQuaternion<f64>,
+}
+
+fn dist(a: &Point3<f64>, b: &Point3<f64>) -> f64 {
+    (a - b).norm()
+}
+
+/// Foot yaw (about z, 0 = +y forward) and pitch (toes up > 0) of an ankle→toe vector.
+fn yaw_pitch(v: &Vector3<f64>) -> (f64, f64) {
+    (
+        f64::atan2(-v.x, v.y),
+        f64::atan2(v.z, (v.x * v.x + v.y * v.y).sqrt()),
+    )
+}
+
+fn foot_rot(yaw: f64, pitch: f64) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw)
+        * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), pitch)
+}
+
+/// Retargets a prepared source track.
+pub fn retarget(
+    src: &SourceTrack,
+    model: &NaoModel,
+    opts: &RetargetOptions,
+) -> Result<Clip, MotionError> {
+    let n = src.len();
+    if n == 0 {
+        return Err(MotionError::Invalid("empty source".into()));
+    }
+    let idx = src.idx;
+    let rest = &src.rest;
+    let zero = vec![0.0; model.joints.len()];
+    let d0 = model.deltas(&Isometry3::identity(), &zero);
+    let arms = [model.arm(false), model.arm(true)];
+    let legs = [model.leg(false), model.leg(true)];
+    let sides = [idx.left, idx.right];
+    let seg = |l: &LimbSites| {
+        (
+            dist(&model.site(&d0, l.root), &model.site(&d0, l.middle)),
+            dist(&model.site(&d0, l.middle), &model.site(&d0, l.end)),
+        )
+    };
+    let src_seg = |a: usize, b: usize, c: usize| {
+        (
+            dist(&rest[a], &rest[b]).max(1e-6),
+            dist(&rest[b], &rest[c]).max(1e-6),
+        )
+    };
+    let arm_r: Vec<(f64, f64)> = (0..2)
+        .map(|s| {
+            let (nu, nf) = seg(&arms[s]);
+            let (su, sf) = src_seg(sides[s].shoulder, sides[s].elbow, sides[s].hand);
+            (nu / su, nf / sf)
+        })
+        .collect();
+    let leg_r: Vec<(f64, f64)> = (0..2)
+        .map(|s| {
+            let (nt, ns) = seg(&legs[s]);
+            let (st, ss) = src_seg(sides[s].hip, sides[s].knee, sides[s].ankle);
+            (nt / st, ns / ss)
+        })
+        .collect();
+    let leg_len: [f64; 2] = [
+        seg(&legs[0]).0 + seg(&legs[0]).1,
+        seg(&legs[1]).0 + seg(&legs[1]).1,
+    ];
+    let r_leg = (leg_len[0] + leg_len[1])
+        / (src_seg(idx.left.hip, idx.left.knee, idx.left.ankle).0
+            + src_seg(idx.left.hip, idx.left.knee, idx.left.ankle).1
+            + src_seg(idx.right.hip, idx.right.knee, idx.right.ankle).0
+            + src_seg(idx.right.hip, idx.right.knee, idx.right.ankle).1);
+    let hip_local = nalgebra::center(&legs[0].root.rest, &legs[1].root.rest);
+    // Ankle site height above the soles when the foot is flat.
+    let ankle_h = model.site(&d0, legs[1].end).z + model.stand_height;
+    let rest_pitch: Vec<f64> = sides
+        .iter()
+        .map(|s| yaw_pitch(&(rest[s.toe] - rest[s.ankle])).1)
+        .collect();
+    let rest_torso = torso_frame(rest, &idx);
+    let rest_head = rest_torso.inverse() * src_head_rot_rest(src);
+    let stance: Vec<Vec<bool>> = sides.iter().map(|s| src.stance(s, DT)).collect();
+
+    // Targets before planting.
+    let mut torso_rot = Vec::with_capacity(n);
+    let mut torso_pos = Vec::with_capacity(n);
+    let mut arm_t = Vec::with_capacity(n);
+    let mut leg_t: Vec<[LegTargets; 2]> = Vec::with_capacity(n);
+    let mut head_angles = Vec::with_capacity(n);
+    for k in 0..n {
+        let p = &src.pos[k];
+        let rs = torso_frame(p, &idx);
+        let rq = UnitQuaternion::from_rotation_matrix(&rs);
+        let hipc = nalgebra::center(&p[idx.left.hip], &p[idx.right.hip]);
+        let nao_hipc = Point3::from(hipc.coords * r_leg);
+        let tpos = nao_hipc - rs * hip_local.coords;
+        let torso = Isometry3::from_parts(Translation3::from(tpos.coords), rq);
+        let mut at = [(Point3::origin(), Point3::origin()); 2];
+        for s in 0..2 {
+            let si = &sides[s];
+            let sh = arms[s].root.rest;
+            let el = sh + arm_r[s].0 * (rs.inverse() * (p[si.elbow] - p[si.shoulder]));
+            let ha = el + arm_r[s].1 * (rs.inverse() * (p[si.hand] - p[si.elbow]));
+            at[s] = (el, ha);
+        }
+        let mk = |s: usize| {
+            let si: &SideIdx = &sides[s];
+            let hip = torso * legs[s].root.rest;
+            let knee = hip + leg_r[s].0 * (p[si.knee] - p[si.hip]);
+            let ankle = knee + leg_r[s].1 * (p[si.ankle] - p[si.knee]);
+            let (yaw, pitch) = yaw_pitch(&(p[si.toe] - p[si.ankle]));
+            LegTargets {
+                knee,
+                ankle,
+                foot: foot_rot(yaw, pitch - rest_pitch[s]),
+            }
+        };
+        leg_t.push([mk(0), mk(1)]);
+        // Head: source head rotation relative to the torso, from its rest relation; yaw then pitch.
+        let rel = rs.inverse() * src.head_rot[k].to_rotation_matrix() * rest_head.inverse();
+        let f = rel * Vector3::y();
+        head_angles.push((f64::atan2(-f.x, f.y), f.z.clamp(-1.0, 1.0).asin()));
+        torso_rot.push(rq);
+        torso_pos.push(tpos);
+        arm_t.push(at);
+    }
+    // Vertical offset: stance ankles at the Nao's flat-foot ankle height.
+    let mut zs: Vec<f64> = Vec::new();
+    for k in 0..n {
+        for s in 0..2 {
+            if stance[s][k] {
+                zs.push(leg_t[k][s].ankle.z);
+            }
+        }
+    }
+    if zs.is_empty() {
+        zs = (0..n)
+            .map(|k| leg_t[k][0].ankle.z.min(leg_t[k][1].ankle.z))
+            .collect();
+    }
+    zs.sort_by(f64::total_cmp);
+    let dz = ankle_h - zs[zs.len() / 2];
+    for k in 0..n {
+        torso_pos[k].z += dz;
+        for s in 0..2 {
+            leg_t[k][s].knee.z += dz;
+            leg_t[k][s].ankle.z += dz;
+        }
+    }
+    // Plant stance feet: one flat pose per stance run, blended in and out.
+    const BLEND: usize = 4;
+    for s in 0..2 {
+        let mut k = 0;
+        while k < n {
+            if !stance[s][k] {
+                k += 1;
+                continue;
+            }
+            let e = (k..n).find(|&j| !stance[s][j]).unwrap_or(n);
+            let m = (e - k) as f64;
+            let c = (k..e).fold(Vector3::zeros(), |a, j| a + leg_t[j][s].ankle.coords) / m;
+            let fwd = (k..e).fold(Vector3::zeros(), |a, j| a + leg_t[j][s].foot * Vector3::y());
+            let yaw = f64::atan2(-fwd.x, fwd.y);
+            let plant = Point3::new(c.x, c.y, ankle_h);
+            let q = foot_rot(yaw, 0.0);
+            for j in k.saturating_sub(BLEND)..(e + BLEND).min(n) {
+                let w = if j < k {
+                    1.0 - (k - j) as f64 / (BLEND + 1) as f64
+                } else if j >= e {
+                    1.0 - (j + 1 - e) as f64 / (BLEND + 1) as f64
+                } else {
+                    1.0
+                };
+                let t = &mut leg_t[j][s];
+                t.ankle += (plant - t.ankle) * w;
+                t.foot = t.foot.try_slerp(&q, w, 1e-9).unwrap_or(q);
+            }
+            k = e;
+        }
+    }
+    // Lower the torso where a leg would have to stretch beyond 97 % of its length.
+    let mut drop: Vec<f64> = (0..n)
+        .map(|k| {
+            let torso =
+                Isometry3::from_parts(Translation3::from(torso_pos[k].coords), torso_rot[k]);
+            (0..2)
+                .map(|s| dist(&(torso * legs[s].root.rest), &leg_t[k][s].ankle) - 0.97 * leg_len[s])
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    drop = moving(&moving(&drop, 8, f64::max), 8, |a, b| a + b);
+    for k in 0..n {
+        torso_pos[k].z -= drop[k];
+        for s in 0..2 {
+            leg_t[k][s].knee.z -= drop[k];
+        }
+    }
+    // Solve.
+    let chains = [
+        model.chain("laj"),
+        model.chain("raj"),
+        model.chain("llj"),
+        model.chain("rlj"),
+    ];
+    let (hj1, hj2) = (model.joint_index("hj1"), model.joint_index("hj2"));
+    let mut clip = Clip::new(&opts.name, opts.source.clone(), model, false);
+    let mut angles = vec![0.0; model.joints.len()];
+    // Start with bent knees so the first solve does not sit in the straight-leg singularity.
+    for c in &chains[2..] {
+        if let [_, _, h, kn, an, ..] = c[..] {
+            angles[h] = 0.2;
+            angles[kn] = -0.4;
+            angles[an] = 0.2;
+        }
+    }
+    let mut all = Vec::with_capacity(n);
+    let mut torsos = Vec::with_capacity(n);
+    for k in 0..n {
+        for s in 0..2 {
+            let tasks = [
+                PointTask {
+                    site: arms[s].end,
+                    target: arm_t[k][s].1,
+                    weight: 1.0,
+                },
+                PointTask {
+                    site: arms[s].middle,
+                    target: arm_t[k][s].0,
+                    weight: 0.2,
+                },
+            ];
+            opts.ik.solve(
+                model,
+                &Isometry3::identity(),
+                &mut angles,
+                &chains[s],
+                &tasks,
+                None,
+            );
+        }
+        if let (Some(a), Some(b)) = (hj1, hj2) {
+            angles[a] = head_angles[k]
+                .0
+                .clamp(model.joints[a].min, model.joints[a].max);
+            angles[b] = head_angles[k]
+                .1
+                .clamp(model.joints[b].min, model.joints[b].max);
+        }
+        let mut torso =
+            Isometry3::from_parts(Translation3::from(torso_pos[k].coords), torso_rot[k]);
+        let both = stance[0][k] && stance[1][k];
+        let rounds = if opts.balance && both { 5 } else { 1 };
+        for round in 0..rounds {
+            for s in 0..2 {
+                let t = &leg_t[k][s];
+                let w_or = if stance[s][k] { 0.05 } else { 0.01 };
+                let tasks = [
+                    PointTask {
+                        site: legs[s].end,
+                        target: t.ankle,
+                        weight: 1.0,
+                    },
+                    PointTask {
+                        site: legs[s].middle,
+                        target: t.knee + (torso.translation.vector - torso_pos[k].coords),
+                        weight: 0.02,
+                    },
+                ];
+                let or = OrientTask {
+                    body: model.foot(s == 1),
+                    target: t.foot,
+                    weight: w_or,
+                };
+                opts.ik.solve(
+                    model,
+                    &torso,
+                    &mut angles,
+                    &chains[2 + s],
+                    &tasks,
+                    Some(&or),
+                );
+            }
+            if round + 1 == rounds {
+                break;
+            }
+            let d = model.deltas(&torso, &angles);
+            let com = model.com(&d);
+            let hull = convex_hull(&model.sole_corners(&d));
+            match inside_or_project(&hull, [com.x, com.y], opts.support_margin) {
+                None => break,
+                Some(p) => {
+                    torso.translation.vector.x += p[0] - com.x;
+                    torso.translation.vector.y += p[1] - com.y;
+                }
+            }
+        }
+        torsos.push(torso);
+        all.push(angles.clone());
+    }
+    // Motor speed limit: cap each step (forward pass), slightly inside the limit.
+    for k in 1..n {
+        for (j, jt) in model.joints.iter().enumerate() {
+            let cap = jt.max_speed * DT * 0.995;
+            let prev = all[k - 1][j];
+            all[k][j] = all[k][j]
+                .clamp(prev - cap, prev + cap)
+                .clamp(jt.min, jt.max);
+        }
+    }
+    for k in 0..n {
+        let d = model.deltas(&torsos[k], &all[k]);
+        let eff = Effectors::of(model, &d);
+        let to_w = |p: Point3<f64>| arr(torsos[k] * p);
+        let targets = Effectors {
+            head: eff.head,
+            left_hand: to_w(arm_t[k][0].1),
+            right_hand: to_w(arm_t[k][1].1),
+            left_foot: arr(leg_t[k][0].ankle),
+            right_foot: arr(leg_t[k][1].ankle),
+        };
+        clip.frames.push(Frame {
+            angles_deg: all[k].iter().map(|a| a.to_degrees()).collect(),
+            torso: Some(TorsoPose::from_iso(&torsos[k])),
+            contacts: Some(Contacts {
+                left: stance[0][k],
+                right: stance[1][k],
+            }),
+            effectors: Some(eff),
+            targets: Some(targets),
+        });
+    }
+    Ok(clip)
+}
+
+/// Head joint world rotation in the rest pose: identity in the file, turned to Z up.
+fn src_head_rot_rest(src: &SourceTrack) -> Rotation3<f64> {
+    src.normalisation.up.to_z_up()
+}
+
+/// Centred moving window fold (`f` = max or sum; a sum is turned into a mean).
+fn moving(v: &[f64], half: usize, f: fn(f64, f64) -> f64) -> Vec<f64> {
+    let n = v.len();
+    let is_sum = f(1.0, 1.0) == 2.0;
+    (0..n)
+        .map(|k| {
+            let (a, b) = (k.saturating_sub(half), (k + half + 1).min(n));
+            let init = if is_sum { 0.0 } else { f64::NEG_INFINITY };
+            let r = v[a..b].iter().copied().fold(init, f);
+            if is_sum { r / (b - a) as f64 } else { r }
+        })
+        .collect()
+}

@@ -1,0 +1,178 @@
+//! The source side of retargeting: normalised, resampled, smoothed point tracks, source torso frames,
+//! stance detection.
+
+use nalgebra::{Point3, Rotation3, UnitQuaternion, Vector3};
+
+use super::map::{JointMap, MapIdx, SideIdx};
+use crate::bvh::Bvh;
+use crate::skeleton::{Motion, Normalisation, detect_up};
+
+/// The source resampled to the clip's cycle.
+#[derive(Debug, Clone)]
+pub struct SourceTrack {
+    /// Resolved map.
+    pub idx: MapIdx,
+    /// Point positions per output frame (m, Z up, floor 0).
+    pub pos: Vec<Vec<Point3<f64>>>,
+    /// Head joint world rotation per output frame.
+    pub head_rot: Vec<UnitQuaternion<f64>>,
+    /// Rest positions (m, Z up).
+    pub rest: Vec<Point3<f64>>,
+    /// Normalisation used.
+    pub normalisation: Normalisation,
+    /// Whether a T-pose frame 0 was dropped.
+    pub dropped_tpose: bool,
+}
+
+/// Source torso frame from positions: columns right, forward, up (the Nao torso axes).
+pub fn torso_frame(p: &[Point3<f64>], idx: &MapIdx) -> Rotation3<f64> {
+    let right =
+        (p[idx.right.hip] - p[idx.left.hip]) + (p[idx.right.shoulder] - p[idx.left.shoulder]);
+    let hipc = nalgebra::center(&p[idx.left.hip], &p[idx.right.hip]);
+    let up0 = p[idx.neck] - hipc;
+    let right = right.try_normalize(1e-12).unwrap_or_else(Vector3::x);
+    let up = (up0 - right * right.dot(&up0))
+        .try_normalize(1e-12)
+        .unwrap_or_else(Vector3::z);
+    let fwd = up.cross(&right);
+    Rotation3::from_basis_unchecked(&[right, fwd, up])
+}
+
+impl SourceTrack {
+    /// Normalises, drops a T-pose frame 0, resamples to `dt` and smooths with a 5-tap binomial filter.
+    pub fn build(bvh: &Bvh, map: &JointMap, dt: f64) -> Result<SourceTrack, crate::MotionError> {
+        let skel = crate::skeleton::Skeleton::from_bvh(bvh);
+        let idx = map.resolve(&skel)?;
+        let rest_file = skel.rest_positions();
+        let up = map
+            .up
+            .unwrap_or_else(|| detect_up(&rest_file, idx.head, idx.left.ankle));
+        let scale = match map.unit_scale {
+            Some(s) => s,
+            None => {
+                // Undocumented units: the head joint of an adult stands about 1.5 m above the ankles.
+                let v = rest_file[idx.head] - rest_file[idx.left.ankle];
+                let h = match up {
+                    crate::skeleton::UpAxis::Y => v.y,
+                    crate::skeleton::UpAxis::Z => v.z,
+                };
+                if h.abs() > 1e-9 { 1.5 / h.abs() } else { 1.0 }
+            }
+        };
+        let norm = Normalisation {
+            up,
+            scale,
+            drop_tpose: true,
+        };
+        let feet = [idx.left.ankle, idx.right.ankle, idx.left.toe, idx.right.toe];
+        let motion = Motion::from_bvh(bvh, norm, &feet);
+        if motion.len() < 2 {
+            return Err(crate::MotionError::Invalid(format!(
+                "{} frames: at least 2 are needed",
+                motion.len()
+            )));
+        }
+        let head_joint = skel.joint[idx.head].unwrap_or(0);
+        let ft = motion.frame_time;
+        let dur = (motion.len() - 1) as f64 * ft;
+        let n = (dur / dt + 1e-9).floor() as usize + 1;
+        let mut pos = Vec::with_capacity(n);
+        let mut head_rot = Vec::with_capacity(n);
+        for k in 0..n {
+            let x = k as f64 * dt / ft;
+            let i = (x.floor() as usize).min(motion.len() - 2);
+            let a = (x - i as f64).clamp(0.0, 1.0);
+            let (p0, p1) = (&motion.positions[i], &motion.positions[i + 1]);
+            pos.push(
+                p0.iter()
+                    .zip(p1)
+                    .map(|(u, v)| u + (v - u) * a)
+                    .collect::<Vec<_>>(),
+            );
+            let (r0, r1) = (
+                motion.rotations[i][head_joint],
+                motion.rotations[i + 1][head_joint],
+            );
+            head_rot.push(r0.try_slerp(&r1, a, 1e-9).unwrap_or(r0));
+        }
+        smooth(&mut pos);
+        Ok(SourceTrack {
+            idx,
+            pos,
+            head_rot,
+            rest: motion.rest,
+            normalisation: norm,
+            dropped_tpose: motion.dropped_tpose,
+        })
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// Whether there is no frame.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Stance per frame for one side: ankle near its lowest height and slow.
+    pub fn stance(&self, side: &SideIdx, dt: f64) -> Vec<bool> {
+        let n = self.len();
+        let mut z: Vec<f64> = self.pos.iter().map(|p| p[side.ankle].z).collect();
+        z.sort_by(f64::total_cmp);
+        let ground = z[n / 20];
+        let mut s: Vec<bool> = (0..n)
+            .map(|k| {
+                let a = if k + 1 < n { k + 1 } else { k };
+                let b = a.saturating_sub(1);
+                let v = self.pos[a][side.ankle] - self.pos[b][side.ankle];
+                let speed = (v.x * v.x + v.y * v.y).sqrt() / dt;
+                let h = self.pos[k][side.ankle].z - ground;
+                let toe = self.pos[k][side.toe].z;
+                h < 0.035 && speed < 0.3 && toe < ground + 0.04
+            })
+            .collect();
+        clean_runs(&mut s, 3, 4);
+        s
+    }
+}
+
+/// Fills false gaps shorter than `gap` and removes true runs shorter than `min_run`.
+pub fn clean_runs(s: &mut [bool], gap: usize, min_run: usize) {
+    for (val, len) in [(false, gap), (true, min_run)] {
+        let mut i = 0;
+        while i < s.len() {
+            if s[i] == val {
+                let j = (i..s.len()).find(|&j| s[j] != val).unwrap_or(s.len());
+                let interior = i > 0 && j < s.len();
+                if j - i < len && (interior || val) {
+                    s[i..j].iter_mut().for_each(|x| *x = !val);
+                }
+                i = j;
+            } else {
+                i += 1;
+            }
+        }
+    }
+}
+
+/// 5-tap binomial smoothing along time, edges clamped.
+fn smooth(pos: &mut [Vec<Point3<f64>>]) {
+    let n = pos.len();
+    if n < 3 {
+        return;
+    }
+    let src = pos.to_vec();
+    let w = [1.0, 4.0, 6.0, 4.0, 1.0];
+    for k in 0..n {
+        for j in 0..src[k].len() {
+            let mut acc = Vector3::zeros();
+            for (t, wt) in w.iter().enumerate() {
+                let i = (k as isize + t as isize - 2).clamp(0, n as isize - 1) as usize;
+                acc += src[i][j].coords * *wt;
+            }
+            pos[k][j] = Point3::from(acc / 16.0);
+        }
+    }
+}

@@ -285,7 +285,7 @@ impl World {
         }
         for _ in 0..self.config.substeps {
             for robot in self.robots.values_mut() {
-                motor::apply(&mut self.phys, robot, self.config.servo_damping);
+                motor::apply(&mut self.phys, robot, self.config.servo_damping, sub_dt);
             }
             self.phys.step();
             for robot in self.robots.values_mut() {

@@ -75,7 +75,13 @@ fn command_dof(phys: &PhysicsWorld, robot: &mut Robot, d: usize, v: f64, guard: 
 }
 
 /// Sets this substep's motor damping and torques and the drag, after resetting user forces.
-pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64) {
+///
+/// rapier's joint limits engage only once a joint is already past its stop, so a motor driving
+/// into a stop would overshoot by up to one step's travel and bounce back every other step. The
+/// servo's target is therefore also limited to the velocity that reaches the stop within this
+/// substep (`h`); the joint then rests on the stop held by the motor (up to FMax), as an ODE
+/// motor pushing into its stop does, and rapier's limit still catches anything stronger.
+pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64, h: f64) {
     for link in &robot.links {
         let Some(rb) = phys.bodies.get_mut(link.handle) else { continue };
         rb.reset_forces(false);
@@ -95,8 +101,9 @@ pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64) {
     // (assembly id, damping) per DoF, computed before the multibody is borrowed mutably.
     let mut damping = Vec::with_capacity(robot.dofs.len());
     for dof in &robot.dofs {
-        let (_, qd) = Robot::dof_state(phys, dof);
-        let err = (dof.v_cmd - qd).abs();
+        let (q, qd) = Robot::dof_state(phys, dof);
+        let v_target = dof.v_cmd.clamp((dof.lo - q) / h, (dof.hi - q) / h);
+        let err = (v_target - qd).abs();
         let d = if gain * err > dof.fmax {
             dof.fmax / err
         } else {
@@ -111,9 +118,9 @@ pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64) {
                 Some(mb.link(id.id)?.assembly_id())
             });
         damping.push((assembly, d));
-        if dof.v_cmd != 0.0 && d != 0.0 {
+        if v_target != 0.0 && d != 0.0 {
             let parent_rot = rot_from_r(*phys.bodies[dof.parent].rotation());
-            let tau = vec_to_r(&(parent_rot * dof.axis_parent * (d * dof.v_cmd)));
+            let tau = vec_to_r(&(parent_rot * dof.axis_parent * (d * v_target)));
             phys.bodies[dof.child].add_torque(tau, false);
             phys.bodies[dof.parent].add_torque(-tau, false);
         }

@@ -1,0 +1,82 @@
+//! Standing: every robot type holds still for 10 s of simulated time with all joints commanded to
+//! zero velocity, reads ACC ≈ (0, 0, 9.81) and carries its weight on both feet; percepts come in
+//! SimSpark's order.
+mod world_common;
+use world_common::*;
+
+#[test]
+fn every_type_stands_ten_seconds() {
+    for t in 0..5 {
+        let (mut w, id) = world_with(t);
+        let start = w.torso_pose(id);
+        let z0 = start.translation.vector.z;
+        let mut worst_dz: f64 = 0.0;
+        let mut worst_tilt: f64 = 0.0;
+        for _ in 0..500 {
+            w.step();
+            let p = w.torso_pose(id);
+            worst_dz = worst_dz.max((p.translation.vector.z - z0).abs());
+            worst_tilt = worst_tilt.max(tilt_deg(&p));
+        }
+        eprintln!("type {t}: start z {z0:.4}, max |dz| {worst_dz:.5} m, max tilt {worst_tilt:.3} deg");
+        assert!(worst_dz < 0.01, "type {t}: torso height drifted {worst_dz} m");
+        assert!(worst_tilt < 5.0, "type {t}: tilted {worst_tilt} deg");
+    }
+}
+
+#[test]
+fn standing_robot_reads_gravity_and_its_weight() {
+    for t in [0, 4] {
+        let model = nao(t);
+        let weight = model.total_mass() * 9.81;
+        let (mut w, id) = world_with(t);
+        for _ in 0..50 {
+            w.step();
+        }
+        let s = w.sense(id);
+        let a = acc(&s.percepts).expect("ACC");
+        assert!(a[0].abs() < 0.05 && a[1].abs() < 0.05, "ACC {a:?}");
+        assert!((a[2] - 9.81).abs() < 0.05, "ACC {a:?}");
+        let feet: &[&str] = if t == 4 { &["rf", "lf", "rf1", "lf1"] } else { &["rf", "lf"] };
+        let mut total = [0.0; 3];
+        for f in ["rf", "lf"] {
+            assert!(frp(&s.percepts, f).is_some(), "type {t}: no FRP {f}");
+        }
+        for f in feet {
+            if let Some(v) = frp(&s.percepts, f) {
+                for k in 0..3 {
+                    total[k] += v[k];
+                }
+            }
+        }
+        eprintln!("type {t}: FRP total {total:?}, m g = {weight:.3}");
+        assert!((total[2] - weight).abs() < 0.02 * weight, "type {t}: FRP total {total:?} vs {weight}");
+    }
+}
+
+#[test]
+fn percepts_follow_simspark_pre_order() {
+    let (mut w, id) = world_with(0);
+    w.step();
+    let s = w.sense(id);
+    let mut want: Vec<String> = ["GYR", "ACC", "hj1", "hj2"].map(String::from).to_vec();
+    for side in ["r", "l"] {
+        want.extend((1..=4).map(|i| format!("{side}aj{i}")));
+    }
+    for side in ["r", "l"] {
+        want.extend((1..=5).map(|i| format!("{side}lj{i}")));
+        want.push(format!("FRP {side}f"));
+        want.push(format!("{side}lj6"));
+    }
+    assert_eq!(order(&s.percepts), want);
+    assert_eq!(s.vision_slot, 4, "See belongs after hj2");
+
+    let (mut w, id) = world_with(4);
+    w.step();
+    let got = order(&w.sense(id).percepts);
+    let hj = got.iter().filter(|n| n.contains('j')).count();
+    assert_eq!(hj, 24);
+    let i = |n: &str| got.iter().position(|g| g == n).unwrap();
+    assert!(i("rlj6") < i("FRP rf1") && i("FRP rf1") < i("rlj7") && i("rlj7") < i("llj1"));
+    assert!(i("llj6") < i("FRP lf1") && i("FRP lf1") < i("llj7"));
+}

@@ -1,0 +1,405 @@
+//! Server configuration: command-line flags over an optional TOML file over SimSpark's defaults
+//! (facts sheet §9).
+//!
+//! Precedence, lowest first: built-in defaults, the `--config` file, the `--train` preset
+//! (from the file's `train = true` or the flag), then every flag given explicitly. So
+//! `--train --real-time` means sync mode at real-time speed.
+
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use clap::{Args, Parser, Subcommand};
+use serde::Deserialize;
+
+/// Everything the server needs to start.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Config {
+    /// Address both listeners bind to (SimSpark: every interface).
+    pub bind: IpAddr,
+    /// Agent port (SimSpark 3100). 0 picks a free port; the startup line names it.
+    pub agent_port: u16,
+    /// Monitor/trainer port (SimSpark 3200). 0 picks a free port.
+    pub monitor_port: u16,
+    /// Agent sync mode: a cycle waits until every agent has sent `(syn)`.
+    pub sync: bool,
+    /// Keep 50 cycles per second of wall time; off = run as fast as possible.
+    pub real_time: bool,
+    /// Reproduce SimSpark's one-cycle action lag (§1.5) instead of exact sync.
+    pub simspark_lag: bool,
+    /// In sync mode, disconnect an agent silent for this long.
+    pub sync_timeout: Duration,
+    /// Perceptions queued per client before whole messages are dropped.
+    pub send_queue: usize,
+    /// Largest frame accepted from a client; a larger one closes the connection.
+    pub max_frame_len: usize,
+    /// Report ground truth (`mypos`, `myorien`, `myquat`) to every agent from the start.
+    pub ground_truth: bool,
+    /// Tokio worker threads for the sockets.
+    pub net_threads: usize,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            bind: IpAddr::V4(Ipv4Addr::UNSPECIFIED),
+            agent_port: 3100,
+            monitor_port: 3200,
+            sync: false,
+            real_time: true,
+            simspark_lag: false,
+            sync_timeout: Duration::from_secs(10),
+            send_queue: 64,
+            max_frame_len: spark_protocol::codec::DEFAULT_MAX_FRAME_LEN,
+            ground_truth: false,
+            net_threads: 2,
+        }
+    }
+}
+
+impl Config {
+    /// The agent listener's address.
+    pub fn agent_addr(&self) -> SocketAddr {
+        SocketAddr::new(self.bind, self.agent_port)
+    }
+
+    /// The monitor listener's address.
+    pub fn monitor_addr(&self) -> SocketAddr {
+        SocketAddr::new(self.bind, self.monitor_port)
+    }
+
+    /// `sync` / `no sync`, `real time` / `no real time`, plus `simspark lag` when on: the
+    /// mode part of the startup line.
+    pub fn mode_description(&self) -> String {
+        let mut s = String::from(if self.sync { "sync" } else { "no sync" });
+        s.push_str(if self.real_time {
+            ", real time"
+        } else {
+            ", no real time"
+        });
+        if self.simspark_lag {
+            s.push_str(", simspark lag");
+        }
+        s
+    }
+}
+
+/// A configuration problem, reported before anything starts.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The `--config` file could not be read.
+    #[error("cannot read config file {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The `--config` file is not valid TOML for this server.
+    #[error("config file {path}: {message}")]
+    Toml {
+        /// The file.
+        path: PathBuf,
+        /// The TOML parser's message (with line and column).
+        message: String,
+    },
+    /// A value out of range.
+    #[error("invalid setting {name}: {why}")]
+    Invalid {
+        /// The setting.
+        name: &'static str,
+        /// Why.
+        why: &'static str,
+    },
+}
+
+/// The TOML file: every key optional, unknown keys refused so a typo is not silently ignored.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+struct FileConfig {
+    bind: Option<IpAddr>,
+    agent_port: Option<u16>,
+    monitor_port: Option<u16>,
+    sync: Option<bool>,
+    real_time: Option<bool>,
+    train: Option<bool>,
+    simspark_lag: Option<bool>,
+    sync_timeout: Option<f64>,
+    send_queue: Option<usize>,
+    max_frame_len: Option<usize>,
+    ground_truth: Option<bool>,
+    net_threads: Option<usize>,
+}
+
+/// `spark-server`: the command line.
+#[derive(Debug, Parser)]
+#[command(
+    name = "spark-server",
+    version,
+    about = "Spark-RS: a RoboCup 3D simulation server speaking SimSpark's protocol"
+)]
+pub struct Cli {
+    /// Server flags.
+    #[command(flatten)]
+    pub flags: Flags,
+    /// A subcommand (without one, the server runs).
+    #[command(subcommand)]
+    pub command: Option<CliCommand>,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum CliCommand {
+    /// Benchmark: start this binary in --train mode against raw TCP agents and report
+    /// cycles/s and server CPU time per cycle, next to the bare physics step rate.
+    Bench(crate::bench::BenchArgs),
+}
+
+/// The server's flags (also usable with a subcommand).
+#[derive(Debug, Clone, Default, Args)]
+pub struct Flags {
+    /// TOML file with the same settings (kebab-case keys: agent-port, real-time, ...).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Address to listen on [default: 0.0.0.0].
+    #[arg(long, value_name = "ADDR")]
+    pub bind: Option<IpAddr>,
+    /// Agent port [default: 3100]; 0 picks a free one.
+    #[arg(long, value_name = "PORT")]
+    pub agent_port: Option<u16>,
+    /// Monitor/trainer port [default: 3200]; 0 picks a free one.
+    #[arg(long, value_name = "PORT")]
+    pub monitor_port: Option<u16>,
+    /// Agent sync mode: every cycle waits for `(syn)` from every agent.
+    #[arg(long, overrides_with = "no_sync")]
+    pub sync: bool,
+    /// Turn sync mode off (after a config file or --train turned it on).
+    #[arg(long)]
+    pub no_sync: bool,
+    /// Keep 50 cycles/s of wall time (the default).
+    #[arg(long, overrides_with = "no_real_time")]
+    pub real_time: bool,
+    /// Run as fast as possible.
+    #[arg(long)]
+    pub no_real_time: bool,
+    /// Preset for learning: sync on, real time off (explicit flags still win).
+    #[arg(long)]
+    pub train: bool,
+    /// Reproduce SimSpark's one-cycle action lag: a command shows two perceptions later.
+    #[arg(long)]
+    pub simspark_lag: bool,
+    /// Sync mode: disconnect an agent silent for this many seconds [default: 10].
+    #[arg(long, value_name = "SECONDS")]
+    pub sync_timeout: Option<f64>,
+    /// Perceptions queued per client before whole messages are dropped [default: 64].
+    #[arg(long, value_name = "MESSAGES")]
+    pub send_queue: Option<usize>,
+    /// Largest accepted frame in bytes [default: 1048576].
+    #[arg(long, value_name = "BYTES")]
+    pub max_frame_len: Option<usize>,
+    /// Report ground-truth torso pose to every agent (mypos, myorien, myquat).
+    #[arg(long)]
+    pub ground_truth: bool,
+    /// Network threads [default: 2].
+    #[arg(long, value_name = "N")]
+    pub net_threads: Option<usize>,
+}
+
+impl Flags {
+    /// Resolves defaults, the config file, the preset and the flags into one [`Config`].
+    pub fn resolve(&self) -> Result<Config, ConfigError> {
+        let file = match &self.config {
+            Some(path) => read_file(path)?,
+            None => FileConfig::default(),
+        };
+        let mut c = Config::default();
+        let timeout = |s: f64| {
+            if s.is_finite() && s > 0.0 && s < 1e9 {
+                Ok(Duration::from_secs_f64(s))
+            } else {
+                Err(ConfigError::Invalid {
+                    name: "sync-timeout",
+                    why: "must be a positive number of seconds",
+                })
+            }
+        };
+        // The file, key by key.
+        if let Some(v) = file.bind {
+            c.bind = v;
+        }
+        if let Some(v) = file.agent_port {
+            c.agent_port = v;
+        }
+        if let Some(v) = file.monitor_port {
+            c.monitor_port = v;
+        }
+        if file.train == Some(true) {
+            c.sync = true;
+            c.real_time = false;
+        }
+        if let Some(v) = file.sync {
+            c.sync = v;
+        }
+        if let Some(v) = file.real_time {
+            c.real_time = v;
+        }
+        if let Some(v) = file.simspark_lag {
+            c.simspark_lag = v;
+        }
+        if let Some(v) = file.sync_timeout {
+            c.sync_timeout = timeout(v)?;
+        }
+        if let Some(v) = file.send_queue {
+            c.send_queue = v;
+        }
+        if let Some(v) = file.max_frame_len {
+            c.max_frame_len = v;
+        }
+        if let Some(v) = file.ground_truth {
+            c.ground_truth = v;
+        }
+        if let Some(v) = file.net_threads {
+            c.net_threads = v;
+        }
+        // Then the command line.
+        if self.train {
+            c.sync = true;
+            c.real_time = false;
+        }
+        if let Some(v) = self.bind {
+            c.bind = v;
+        }
+        if let Some(v) = self.agent_port {
+            c.agent_port = v;
+        }
+        if let Some(v) = self.monitor_port {
+            c.monitor_port = v;
+        }
+        if self.sync {
+            c.sync = true;
+        }
+        if self.no_sync {
+            c.sync = false;
+        }
+        if self.real_time {
+            c.real_time = true;
+        }
+        if self.no_real_time {
+            c.real_time = false;
+        }
+        if self.simspark_lag {
+            c.simspark_lag = true;
+        }
+        if let Some(v) = self.sync_timeout {
+            c.sync_timeout = timeout(v)?;
+        }
+        if let Some(v) = self.send_queue {
+            c.send_queue = v;
+        }
+        if let Some(v) = self.max_frame_len {
+            c.max_frame_len = v;
+        }
+        if self.ground_truth {
+            c.ground_truth = true;
+        }
+        if let Some(v) = self.net_threads {
+            c.net_threads = v;
+        }
+        if c.send_queue == 0 {
+            return Err(ConfigError::Invalid {
+                name: "send-queue",
+                why: "must be at least 1",
+            });
+        }
+        if c.max_frame_len == 0 {
+            return Err(ConfigError::Invalid {
+                name: "max-frame-len",
+                why: "must be at least 1",
+            });
+        }
+        c.net_threads = c.net_threads.clamp(1, 64);
+        Ok(c)
+    }
+}
+
+fn read_file(path: &Path) -> Result<FileConfig, ConfigError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        path: path.to_owned(),
+        source,
+    })?;
+    toml::from_str(&text).map_err(|e| ConfigError::Toml {
+        path: path.to_owned(),
+        message: e.to_string(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(args: &[&str]) -> Config {
+        let cli = Cli::try_parse_from(std::iter::once("spark-server").chain(args.iter().copied()))
+            .expect("flags parse");
+        cli.flags.resolve().expect("config resolves")
+    }
+
+    #[test]
+    fn defaults_match_simspark() {
+        let c = parse(&[]);
+        assert_eq!(c, Config::default());
+        assert_eq!((c.agent_port, c.monitor_port), (3100, 3200));
+        assert!(!c.sync && c.real_time && !c.simspark_lag);
+        assert_eq!(c.sync_timeout, Duration::from_secs(10));
+        assert_eq!(c.mode_description(), "no sync, real time");
+    }
+
+    #[test]
+    fn train_preset_and_explicit_flags() {
+        let c = parse(&["--train"]);
+        assert!(c.sync && !c.real_time);
+        let c = parse(&["--train", "--real-time", "--simspark-lag"]);
+        assert!(c.sync && c.real_time && c.simspark_lag);
+        assert_eq!(c.mode_description(), "sync, real time, simspark lag");
+        let c = parse(&[
+            "--sync",
+            "--no-real-time",
+            "--agent-port",
+            "0",
+            "--sync-timeout",
+            "0.5",
+        ]);
+        assert_eq!(c.agent_port, 0);
+        assert_eq!(c.sync_timeout, Duration::from_millis(500));
+    }
+
+    #[test]
+    fn config_file_under_flags() {
+        let dir = std::env::temp_dir().join(format!("spark-config-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("server.toml");
+        std::fs::write(
+            &path,
+            "train = true\nagent-port = 4100\nsync-timeout = 2.5\n",
+        )
+        .unwrap();
+        let p = path.to_str().unwrap();
+        let c = parse(&["--config", p]);
+        assert!(c.sync && !c.real_time);
+        assert_eq!(c.agent_port, 4100);
+        assert_eq!(c.sync_timeout, Duration::from_millis(2500));
+        let c = parse(&["--config", p, "--agent-port", "5100", "--no-sync"]);
+        assert_eq!(c.agent_port, 5100);
+        assert!(!c.sync);
+
+        std::fs::write(&path, "agent_prot = 1\n").unwrap();
+        let cli = Cli::try_parse_from(["spark-server", "--config", p]).unwrap();
+        assert!(matches!(cli.flags.resolve(), Err(ConfigError::Toml { .. })));
+        std::fs::write(&path, "sync-timeout = -1\n").unwrap();
+        let cli = Cli::try_parse_from(["spark-server", "--config", p]).unwrap();
+        assert!(matches!(
+            cli.flags.resolve(),
+            Err(ConfigError::Invalid { .. })
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

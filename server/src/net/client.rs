@@ -1,0 +1,257 @@
+//! One client connection: a reader (frames → parsed commands → simulation) and a writer
+//! (bounded queue → frames). Either ending ends the other, so a connection is always closed
+//! whole.
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::mpsc::Sender;
+use std::time::Duration;
+
+use bytes::{BufMut, Bytes, BytesMut};
+use futures::StreamExt;
+use spark_protocol::agent::Command;
+use spark_protocol::{FrameCodec, FrameError, trainer};
+use tokio::io::AsyncWriteExt;
+use tokio::net::TcpStream;
+use tokio::net::tcp::{OwnedReadHalf, OwnedWriteHalf};
+use tokio::sync::{mpsc, oneshot};
+use tokio_util::codec::FramedRead;
+use tracing::{debug, warn};
+
+use super::{ClientId, ClientKind, Event, NetConfig, Outbox};
+use crate::sim::WARNING_LIMIT;
+
+/// Messages a client may have waiting in the simulation's inbox before its reader pauses.
+const INFLIGHT_LIMIT: usize = 64;
+/// Bytes the writer gathers from its queue into one write.
+const WRITE_BATCH: usize = 256 * 1024;
+
+struct Conn {
+    id: ClientId,
+    kind: ClientKind,
+    peer: SocketAddr,
+    warnings: u32,
+}
+
+impl Conn {
+    fn label(&self) -> &'static str {
+        match self.kind {
+            ClientKind::Agent => "agent",
+            ClientKind::Monitor => "monitor",
+        }
+    }
+
+    fn warn(&mut self, what: std::fmt::Arguments<'_>) {
+        self.warnings = self.warnings.saturating_add(1);
+        let limit = WARNING_LIMIT;
+        if self.warnings <= limit {
+            warn!("{} {} ({}): {what}", self.label(), self.id, self.peer);
+        }
+        if self.warnings == limit {
+            warn!(
+                "{} {} ({}): further problems with this client are not logged",
+                self.label(),
+                self.id,
+                self.peer
+            );
+        }
+    }
+}
+
+/// Serves one connection until either side ends it.
+pub async fn run(
+    id: ClientId,
+    kind: ClientKind,
+    stream: TcpStream,
+    peer: SocketAddr,
+    events: Sender<Event>,
+    cfg: NetConfig,
+) {
+    // Perceptions are small and latency-bound: never let Nagle hold one back.
+    let _ = stream.set_nodelay(true);
+    let (rd, wr) = stream.into_split();
+    let (tx, rx) = mpsc::channel(cfg.send_queue);
+    let inflight = Arc::new(AtomicUsize::new(0));
+    let outbox = Outbox::new(tx, Arc::clone(&inflight));
+    if events
+        .send(Event::Connected {
+            client: id,
+            kind,
+            peer,
+            outbox,
+        })
+        .is_err()
+    {
+        return;
+    }
+    let (stop_tx, stop_rx) = oneshot::channel();
+    tokio::spawn(write_loop(wr, rx, stop_tx));
+    let mut conn = Conn {
+        id,
+        kind,
+        peer,
+        warnings: 0,
+    };
+    read_loop(&mut conn, rd, &events, &inflight, stop_rx, cfg).await;
+    let _ = events.send(Event::Closed { client: id });
+}
+
+async fn write_loop(
+    mut wr: OwnedWriteHalf,
+    mut rx: mpsc::Receiver<Bytes>,
+    stop: oneshot::Sender<()>,
+) {
+    let mut buf = BytesMut::with_capacity(8 * 1024);
+    while let Some(first) = rx.recv().await {
+        frame_into(&mut buf, &first);
+        while buf.len() < WRITE_BATCH {
+            match rx.try_recv() {
+                Ok(m) => frame_into(&mut buf, &m),
+                Err(_) => break,
+            }
+        }
+        if wr.write_all(&buf).await.is_err() {
+            break;
+        }
+        buf.clear();
+    }
+    // The simulation dropped the queue (it closed us) or the peer is gone: end the reader too.
+    let _ = stop.send(());
+}
+
+fn frame_into(buf: &mut BytesMut, payload: &[u8]) {
+    // Perceptions are far below 4 GiB; the sim never builds a larger message.
+    buf.put_u32(u32::try_from(payload.len()).unwrap_or(u32::MAX));
+    buf.put_slice(payload);
+}
+
+async fn read_loop(
+    conn: &mut Conn,
+    rd: OwnedReadHalf,
+    events: &Sender<Event>,
+    inflight: &AtomicUsize,
+    mut stop: oneshot::Receiver<()>,
+    cfg: NetConfig,
+) {
+    let mut frames = FramedRead::new(rd, FrameCodec::new(cfg.max_frame_len));
+    loop {
+        // Backpressure: while the simulation has not caught up with this client, stop
+        // reading, so TCP slows the client down instead of the server's memory growing.
+        while inflight.load(Ordering::Acquire) >= INFLIGHT_LIMIT {
+            tokio::select! {
+                _ = tokio::time::sleep(Duration::from_millis(1)) => {}
+                _ = &mut stop => return,
+            }
+        }
+        let next = tokio::select! {
+            f = frames.next() => f,
+            _ = &mut stop => return,
+        };
+        let frame = match next {
+            None => {
+                debug!(
+                    "{} {} ({}): connection closed by peer",
+                    conn.label(),
+                    conn.id,
+                    conn.peer
+                );
+                return;
+            }
+            Some(Ok(frame)) => frame,
+            Some(Err(FrameError::Io(e))) => {
+                debug!(
+                    "{} {} ({}): read error: {e}",
+                    conn.label(),
+                    conn.id,
+                    conn.peer
+                );
+                return;
+            }
+            Some(Err(e)) => {
+                conn.warn(format_args!("{e}; closing the connection"));
+                return;
+            }
+        };
+        let event = match conn.kind {
+            ClientKind::Agent => agent_event(conn, &frame),
+            ClientKind::Monitor => monitor_event(conn, &frame),
+        };
+        if let Some(event) = event {
+            inflight.fetch_add(1, Ordering::AcqRel);
+            if events.send(event).is_err() {
+                return;
+            }
+        }
+    }
+}
+
+/// Shows at most this many bytes of a bad message in a log line.
+const SNIPPET: usize = 80;
+
+fn snippet(frame: &[u8]) -> String {
+    let cut = &frame[..frame.len().min(SNIPPET)];
+    let mut s = String::from_utf8_lossy(cut).into_owned();
+    if frame.len() > SNIPPET {
+        s.push_str("...");
+    }
+    s
+}
+
+fn agent_event(conn: &mut Conn, frame: &[u8]) -> Option<Event> {
+    let results = match Command::parse_message(frame) {
+        Ok(r) => r,
+        Err(e) => {
+            conn.warn(format_args!(
+                "malformed message ignored ({e}): {:?}",
+                snippet(frame)
+            ));
+            return None;
+        }
+    };
+    let mut commands = Vec::with_capacity(results.len());
+    for r in results {
+        match r {
+            Ok(c) => commands.push(c),
+            Err(e) => conn.warn(format_args!(
+                "command ignored ({e}) in {:?}",
+                snippet(frame)
+            )),
+        }
+    }
+    (!commands.is_empty()).then_some(Event::Agent {
+        client: conn.id,
+        commands,
+    })
+}
+
+fn monitor_event(conn: &mut Conn, frame: &[u8]) -> Option<Event> {
+    let Ok(text) = std::str::from_utf8(frame) else {
+        conn.warn(format_args!("message is not UTF-8, ignored"));
+        return None;
+    };
+    let results = match trainer::parse_commands(text) {
+        Ok(r) => r,
+        Err(e) => {
+            conn.warn(format_args!(
+                "malformed message ignored ({e}): {:?}",
+                snippet(frame)
+            ));
+            return None;
+        }
+    };
+    let mut commands = Vec::with_capacity(results.len());
+    for r in results {
+        match r {
+            Ok(c) => commands.push(c),
+            Err(e) => conn.warn(format_args!(
+                "trainer command ignored ({e}) in {:?}",
+                snippet(frame)
+            )),
+        }
+    }
+    (!commands.is_empty()).then_some(Event::Trainer {
+        client: conn.id,
+        commands,
+    })
+}

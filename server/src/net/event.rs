@@ -1,0 +1,101 @@
+//! What the network side tells the simulation thread, and how the simulation answers.
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use bytes::Bytes;
+use spark_protocol::agent::Command;
+use spark_protocol::trainer::TrainerCommand;
+use tokio::sync::mpsc;
+
+/// A client's id: 1, 2, 3, ... over both ports, never reused (as in SimSpark, §1.4).
+pub type ClientId = u64;
+
+/// Which port a client came in on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ClientKind {
+    /// Port 3100.
+    Agent,
+    /// Port 3200.
+    Monitor,
+}
+
+/// One message from the network tasks to the simulation thread.
+#[derive(Debug)]
+pub enum Event {
+    /// A client connected.
+    Connected {
+        /// Its id.
+        client: ClientId,
+        /// Its port.
+        kind: ClientKind,
+        /// Its address, for log lines.
+        peer: SocketAddr,
+        /// Where its outgoing messages go; dropping it closes the connection.
+        outbox: Outbox,
+    },
+    /// An agent's message, already parsed; predicates that did not parse were logged and left out.
+    Agent {
+        /// Who sent it.
+        client: ClientId,
+        /// The commands in order.
+        commands: Vec<Command>,
+    },
+    /// A monitor's trainer commands, already parsed.
+    Trainer {
+        /// Who sent them.
+        client: ClientId,
+        /// The commands in order.
+        commands: Vec<TrainerCommand>,
+    },
+    /// The connection ended (the network side logged why).
+    Closed {
+        /// Who.
+        client: ClientId,
+    },
+}
+
+/// What happened to a message offered to a client's send queue.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Delivery {
+    /// Queued.
+    Queued,
+    /// The queue was full: the whole message was dropped.
+    Dropped,
+    /// The connection is gone.
+    Closed,
+}
+
+/// A client's bounded send queue plus the count of its messages the simulation has not
+/// handled yet (the reader pauses while that is high, so a flooding client is slowed by TCP
+/// instead of growing the server's memory).
+#[derive(Debug)]
+pub struct Outbox {
+    tx: mpsc::Sender<Bytes>,
+    inflight: Arc<AtomicUsize>,
+}
+
+impl Outbox {
+    /// Wraps a queue and an in-flight counter.
+    pub fn new(tx: mpsc::Sender<Bytes>, inflight: Arc<AtomicUsize>) -> Self {
+        Outbox { tx, inflight }
+    }
+
+    /// Offers a whole message without waiting.
+    pub fn offer(&self, message: Bytes) -> Delivery {
+        match self.tx.try_send(message) {
+            Ok(()) => Delivery::Queued,
+            Err(mpsc::error::TrySendError::Full(_)) => Delivery::Dropped,
+            Err(mpsc::error::TrySendError::Closed(_)) => Delivery::Closed,
+        }
+    }
+
+    /// Marks one received message as handled.
+    pub fn handled(&self) {
+        // Saturating: a counter that never goes below zero even if events race a reconnect.
+        let _ = self
+            .inflight
+            .fetch_update(Ordering::AcqRel, Ordering::Acquire, |n| n.checked_sub(1));
+    }
+}

@@ -1,0 +1,102 @@
+//! The network side: tokio listeners on the agent and monitor ports and one reader and one
+//! writer task per client, framing with [`spark_protocol::FrameCodec`].
+//!
+//! Readers parse what arrives (so the simulation thread only gets typed commands) and log
+//! every problem with the client's id and address. What is wrong decides the response:
+//!
+//! | input | response |
+//! |---|---|
+//! | frame longer than `--max-frame-len` (1 MiB), truncated frame at close, read error | connection closed |
+//! | malformed s-expression, invalid UTF-8 on the monitor port | that message ignored |
+//! | a command that does not parse (NaN, inf, garbage numbers, wrong arity) | that command ignored, the rest of the message kept |
+//!
+//! Writers send whole frames from a bounded queue; the simulation drops a whole message when a
+//! client's queue is full and never waits for a socket.
+
+mod client;
+mod event;
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::Sender;
+use std::time::Duration;
+
+use tokio::net::TcpListener;
+use tracing::warn;
+
+pub use event::{ClientId, ClientKind, Delivery, Event, Outbox};
+
+/// Settings of the network side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NetConfig {
+    /// Messages queued per client.
+    pub send_queue: usize,
+    /// Largest frame accepted.
+    pub max_frame_len: usize,
+}
+
+/// The two bound listeners.
+#[derive(Debug)]
+pub struct Listeners {
+    /// Port 3100.
+    pub agent: TcpListener,
+    /// Port 3200.
+    pub monitor: TcpListener,
+}
+
+impl Listeners {
+    /// Binds both ports (0 = any free port).
+    pub async fn bind(agent: SocketAddr, monitor: SocketAddr) -> std::io::Result<Listeners> {
+        Ok(Listeners {
+            agent: TcpListener::bind(agent).await?,
+            monitor: TcpListener::bind(monitor).await?,
+        })
+    }
+
+    /// The addresses actually bound.
+    pub fn local_addrs(&self) -> std::io::Result<(SocketAddr, SocketAddr)> {
+        Ok((self.agent.local_addr()?, self.monitor.local_addr()?))
+    }
+
+    /// Accepts clients on both ports for ever (call from inside the runtime).
+    pub fn serve(self, events: Sender<Event>, cfg: NetConfig) {
+        let ids = Arc::new(AtomicU64::new(0));
+        tokio::spawn(accept_loop(
+            self.agent,
+            ClientKind::Agent,
+            events.clone(),
+            cfg,
+            Arc::clone(&ids),
+        ));
+        tokio::spawn(accept_loop(
+            self.monitor,
+            ClientKind::Monitor,
+            events,
+            cfg,
+            ids,
+        ));
+    }
+}
+
+async fn accept_loop(
+    listener: TcpListener,
+    kind: ClientKind,
+    events: Sender<Event>,
+    cfg: NetConfig,
+    ids: Arc<AtomicU64>,
+) {
+    loop {
+        match listener.accept().await {
+            Ok((stream, peer)) => {
+                let id = ids.fetch_add(1, Ordering::Relaxed) + 1;
+                tokio::spawn(client::run(id, kind, stream, peer, events.clone(), cfg));
+            }
+            Err(e) => {
+                // Out of descriptors and the like: wait a little instead of spinning.
+                warn!("{kind:?} port: accept failed: {e}");
+                tokio::time::sleep(Duration::from_millis(20)).await;
+            }
+        }
+    }
+}

@@ -1,0 +1,186 @@
+//! One connected agent as the simulation sees it, and how its commands are taken in.
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::time::Instant;
+
+use bytes::Bytes;
+use spark_protocol::agent::{Command, Side};
+use spark_rsg::PhysicsView;
+use tracing::{debug, warn};
+
+use crate::net::{ClientId, Delivery, Outbox};
+
+/// Log lines about one client's input before the rest are suppressed, so a client sending
+/// garbage in a loop cannot flood the log.
+pub const WARNING_LIMIT: u32 = 20;
+
+/// A connected agent.
+#[derive(Debug)]
+pub struct Agent<R> {
+    /// Client id.
+    pub id: ClientId,
+    /// Remote address, for log lines.
+    pub peer: SocketAddr,
+    /// Send queue; `None` once the simulation closed the connection.
+    pub outbox: Option<Outbox>,
+    /// The robot, once built.
+    pub robot: Option<R>,
+    /// The model to build at the next apply phase.
+    pub scene: Option<Arc<PhysicsView>>,
+    /// Spawn slot of the robot (where it stood when built).
+    pub spawn_slot: Option<usize>,
+    /// Team side and uniform number after a successful `init`.
+    pub registration: Option<(Side, i64)>,
+    /// GS must carry unum and team in the next perception.
+    pub announce: bool,
+    /// `(syn)` received since the last perception was sent.
+    pub synced: bool,
+    /// A perception was sent and not answered with `(syn)` yet.
+    pub awaiting: bool,
+    /// When that perception was sent.
+    pub awaiting_since: Instant,
+    /// When the agent last sent anything.
+    pub last_heard: Instant,
+    /// init, beam and joint commands to apply, in arrival order.
+    pub actions: Vec<Command>,
+    /// Report ground truth in perceptions.
+    pub ground_truth: bool,
+    /// `--simspark-lag`: the perception of the last step, sent after the next collect phase.
+    pub held: Option<Bytes>,
+    /// The send queue is dropping messages (logged once per episode).
+    pub dropping: bool,
+    /// Messages dropped so far.
+    pub dropped: u64,
+    /// Log lines written about this client.
+    pub warnings: u32,
+    /// The connection ended; the robot goes at the next apply phase.
+    pub closed: bool,
+}
+
+impl<R> Agent<R> {
+    /// A new agent without a robot.
+    pub fn new(id: ClientId, peer: SocketAddr, outbox: Outbox, ground_truth: bool) -> Self {
+        let now = Instant::now();
+        Agent {
+            id,
+            peer,
+            outbox: Some(outbox),
+            robot: None,
+            scene: None,
+            spawn_slot: None,
+            registration: None,
+            announce: false,
+            synced: false,
+            awaiting: false,
+            awaiting_since: now,
+            last_heard: now,
+            actions: Vec::new(),
+            ground_truth,
+            held: None,
+            dropping: false,
+            dropped: 0,
+            warnings: 0,
+            closed: false,
+        }
+    }
+
+    /// Logs a problem with this client's input (up to [`WARNING_LIMIT`] lines).
+    pub fn warn(&mut self, what: std::fmt::Arguments<'_>) {
+        self.warnings = self.warnings.saturating_add(1);
+        if self.warnings <= WARNING_LIMIT {
+            warn!("agent {} ({}): {what}", self.id, self.peer);
+        }
+        if self.warnings == WARNING_LIMIT {
+            warn!(
+                "agent {} ({}): further problems with this client are not logged",
+                self.id, self.peer
+            );
+        }
+    }
+
+    /// Whether the agent holds up a sync-mode cycle: it has a robot, was sent a perception
+    /// and has not answered it with `(syn)`.
+    pub fn blocks(&self) -> bool {
+        !self.closed && self.robot.is_some() && self.awaiting && !self.synced
+    }
+
+    /// Closes the connection from the server's side.
+    pub fn close(&mut self) {
+        self.closed = true;
+        self.outbox = None;
+    }
+
+    /// Queues a perception; a full queue drops the whole message with one log line per
+    /// episode of drops.
+    pub fn deliver(&mut self, message: Bytes, now: Instant) {
+        let Some(outbox) = &self.outbox else {
+            return;
+        };
+        match outbox.offer(message) {
+            Delivery::Queued => {
+                if self.dropping {
+                    debug!(
+                        "agent {} ({}): send queue drains again ({} perceptions dropped so far)",
+                        self.id, self.peer, self.dropped
+                    );
+                }
+                self.dropping = false;
+            }
+            Delivery::Dropped => {
+                if !self.dropping {
+                    warn!(
+                        "agent {} ({}): send queue full, dropping whole perceptions until it drains",
+                        self.id, self.peer
+                    );
+                }
+                self.dropping = true;
+                self.dropped += 1;
+            }
+            Delivery::Closed => self.closed = true,
+        }
+        self.synced = false;
+        self.awaiting = true;
+        self.awaiting_since = now;
+    }
+
+    /// Takes in one parsed command. `load` builds the model a `scene` names.
+    pub fn take(
+        &mut self,
+        command: Command,
+        load: impl FnOnce(&str, &[smol_str::SmolStr]) -> Result<Arc<PhysicsView>, String>,
+    ) {
+        match command {
+            Command::Syn => self.synced = true,
+            Command::Scene { path, params } => {
+                if self.robot.is_some() || self.scene.is_some() {
+                    self.warn(format_args!(
+                        "second scene {path} ignored (one robot per agent)"
+                    ));
+                    return;
+                }
+                match load(&path, &params) {
+                    Ok(model) => self.scene = Some(model),
+                    Err(e) => self.warn(format_args!("scene {path} {params:?} refused: {e}")),
+                }
+            }
+            c @ (Command::Init { .. }
+            | Command::Beam { .. }
+            | Command::Hinge { .. }
+            | Command::Universal { .. }) => {
+                if self.robot.is_none() && self.scene.is_none() {
+                    self.warn(format_args!("{c} before scene ignored (no robot yet)"));
+                } else {
+                    self.actions.push(c);
+                }
+            }
+            Command::Say(_) | Command::Pass => {
+                debug!(
+                    "agent {} ({}): {command} not supported yet, ignored",
+                    self.id, self.peer
+                );
+            }
+            other => self.warn(format_args!("unknown effector {other} ignored")),
+        }
+    }
+}

@@ -1,0 +1,148 @@
+//! Phase 3 of a cycle: everything that changes the world before the step, in a fixed order.
+
+use spark_protocol::agent::{Command, Side};
+use tracing::{debug, warn};
+
+use super::{Physics, Sim};
+
+/// Field half-length and half-width (§5.1): beam clamps x to the own half and y to the field.
+const HALF_LENGTH: f64 = 15.0;
+const HALF_WIDTH: f64 = 10.0;
+/// Robots in one row of spawn spots.
+const SPAWN_ROW: usize = 20;
+
+/// Where a new robot stands before `init`: SimSpark builds it at (0, -1) (falling from
+/// 1.5 m, §10.2 item 10); here it stands on the ground there, and later robots stand in a
+/// row beside it, 0.8 m apart, so robots that have not been placed yet never overlap.
+pub fn spawn_spot(slot: usize) -> (f64, f64) {
+    let (row, col) = (slot / SPAWN_ROW, slot % SPAWN_ROW);
+    (0.8 * col as f64, -1.0 - row as f64)
+}
+
+/// Beam (§3.4) in world coordinates: clamp to the own half, mirror for the right team, and
+/// turn the team-frame heading (0 = towards the opponent goal) into the world yaw of the
+/// robot's forward axis (0 = world +y). No beam noise: placements are exact and reproducible.
+pub fn beam_to_world(side: Option<Side>, x: f64, y: f64, rot: f64) -> (f64, f64, f64) {
+    let x = x.clamp(-HALF_LENGTH, 0.0);
+    let y = y.clamp(-HALF_WIDTH, HALF_WIDTH);
+    match side {
+        Some(Side::Right) => (-x, -y, rot + 90.0),
+        _ => (x, y, rot - 90.0),
+    }
+}
+
+impl<W: Physics> Sim<W> {
+    /// Phase 3 (see the module doc of `sim`).
+    pub(super) fn apply(&mut self) {
+        let closed: Vec<_> = self
+            .agents
+            .iter()
+            .filter(|(_, a)| a.closed)
+            .map(|(id, _)| *id)
+            .collect();
+        for id in closed {
+            let Some(a) = self.agents.remove(&id) else {
+                continue;
+            };
+            debug!("agent {} ({}) removed", a.id, a.peer);
+            if let Some(robot) = a.robot {
+                self.world.remove_robot(robot);
+            }
+            if let Some(slot) = a.spawn_slot {
+                self.spawn_slots.remove(&slot);
+            }
+            if let Some((side, unum)) = a.registration {
+                self.teams.release(side, unum);
+            }
+        }
+
+        for (monitor, command) in std::mem::take(&mut self.trainer_queue) {
+            self.trainer(monitor, command);
+        }
+
+        let Sim {
+            world,
+            agents,
+            teams,
+            spawn_slots,
+            ..
+        } = self;
+        for a in agents.values_mut() {
+            if let Some(model) = a.scene.take() {
+                let slot = (0..).find(|s| !spawn_slots.contains(s)).unwrap_or(0);
+                let (x, y) = spawn_spot(slot);
+                match world.spawn_robot(&model, x, y, 0.0) {
+                    Ok(robot) => {
+                        spawn_slots.insert(slot);
+                        a.spawn_slot = Some(slot);
+                        a.robot = Some(robot);
+                    }
+                    Err(e) => {
+                        a.warn(format_args!("robot could not be built: {e}"));
+                        a.actions.clear();
+                    }
+                }
+            }
+            let Some(robot) = a.robot else {
+                continue;
+            };
+            for command in std::mem::take(&mut a.actions) {
+                match command {
+                    Command::Init { unum, team } => {
+                        match teams.register(team.as_deref(), unum, a.registration) {
+                            Ok(reg) => {
+                                if a.registration.is_none() {
+                                    a.announce = true;
+                                }
+                                a.registration = Some((reg.side, reg.unum));
+                                let (x, y, yaw) = reg.place;
+                                world.place_standing(robot, x, y, yaw);
+                            }
+                            Err(e) => a.warn(format_args!("init refused: {e}")),
+                        }
+                    }
+                    Command::Beam { x, y, rot } => {
+                        if x.is_finite() && y.is_finite() && rot.is_finite() {
+                            let (x, y, yaw) =
+                                beam_to_world(a.registration.map(|(s, _)| s), x, y, rot);
+                            world.place_standing(robot, x, y, yaw);
+                        } else {
+                            a.warn(format_args!("beam with a non-finite value ignored"));
+                        }
+                    }
+                    Command::Hinge { name, velocity } => {
+                        if let Err(e) = world.set_hinge_velocity(robot, &name, velocity) {
+                            a.warn(format_args!("({name} {velocity}) ignored: {e}"));
+                        }
+                    }
+                    Command::Universal { name, velocities } => {
+                        if let Err(e) = world.set_universal_velocity(robot, &name, velocities) {
+                            a.warn(format_args!("({name} ...) ignored: {e}"));
+                        }
+                    }
+                    other => warn!("agent {}: unexpected queued command {other}", a.id),
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn beam_frames() {
+        assert_eq!(
+            beam_to_world(Some(Side::Left), -5.0, 1.0, 0.0),
+            (-5.0, 1.0, -90.0)
+        );
+        assert_eq!(
+            beam_to_world(Some(Side::Right), -5.0, 1.0, 0.0),
+            (5.0, -1.0, 90.0)
+        );
+        assert_eq!(beam_to_world(None, 3.0, 20.0, 10.0), (0.0, 10.0, -80.0));
+        assert_eq!(spawn_spot(0), (0.0, -1.0));
+        assert_eq!(spawn_spot(21), (0.8, -2.0));
+    }
+}

@@ -1,0 +1,338 @@
+//! The simulation loop: one thread owns the world, the agents and time, and talks to the
+//! network tasks only through channels, so physics never waits on a socket.
+//!
+//! One cycle, in order:
+//!
+//! 1. **collect**: take in every event (connections, parsed commands, closes). In sync mode
+//!    keep taking them in until every agent that was sent a perception has answered with
+//!    `(syn)` (agents without a robot never block); an agent silent for the sync timeout is
+//!    disconnected. In real-time mode also wait for the cycle's wall-clock deadline.
+//! 2. with `--simspark-lag` only: send the perceptions made at the end of the previous cycle
+//!    (SimSpark's order, §1.5, so an action shows two perceptions later).
+//! 3. **apply**: remove robots of closed connections, run trainer commands, build robots
+//!    asked for with `scene`, then each agent's init, beam and joint commands, agents in
+//!    client-id order and commands in arrival order: a fixed order, so runs are reproducible.
+//! 4. **step** the world by 0.02 s.
+//! 5. **sense**: build every agent's perception of the new state and send it (exact mode:
+//!    the perception after an action shows its effect), or hold it for step 2 (lag mode).
+
+mod agent;
+mod apply;
+pub mod kinematic;
+mod models;
+mod pacing;
+pub mod percept;
+pub mod physics;
+mod rapier;
+pub mod teams;
+mod trainer;
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::time::{Duration, Instant};
+
+use spark_protocol::PlayMode;
+use spark_protocol::trainer::TrainerCommand;
+use tracing::{debug, info, warn};
+
+pub use agent::{Agent, WARNING_LIMIT};
+pub use physics::{Physics, Sense};
+pub use rapier::default_world;
+
+use crate::config::Config;
+use crate::net::{ClientId, ClientKind, Event, Outbox};
+use models::Models;
+use pacing::Pacer;
+use percept::GsInfo;
+
+/// How often an idle server (no robots, no real time) looks at the clock.
+const IDLE_POLL: Duration = Duration::from_millis(100);
+
+/// Length of one cycle in simulated time (§1.5).
+pub const CYCLE: f64 = 0.02;
+
+/// The loop's settings (the part of [`Config`] it uses).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// Wait for `(syn)` from every agent.
+    pub sync: bool,
+    /// Keep 50 cycles/s of wall time.
+    pub real_time: bool,
+    /// SimSpark's one-cycle lag.
+    pub simspark_lag: bool,
+    /// Disconnect a blocking agent silent this long.
+    pub sync_timeout: Duration,
+    /// Ground truth for every agent from the start.
+    pub ground_truth: bool,
+}
+
+impl From<&Config> for SimConfig {
+    fn from(c: &Config) -> Self {
+        SimConfig {
+            sync: c.sync,
+            real_time: c.real_time,
+            simspark_lag: c.simspark_lag,
+            sync_timeout: c.sync_timeout,
+            ground_truth: c.ground_truth,
+        }
+    }
+}
+
+/// A connected monitor (trainer commands only for now).
+#[derive(Debug)]
+struct Monitor {
+    outbox: Outbox,
+}
+
+/// Counters the loop keeps (returned when it stops).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SimStats {
+    /// Cycles run.
+    pub cycles: u64,
+    /// Agents disconnected by the sync timeout.
+    pub sync_timeouts: u64,
+}
+
+/// The simulation: world, agents, time.
+pub struct Sim<W: Physics> {
+    cfg: SimConfig,
+    world: W,
+    events: Receiver<Event>,
+    agents: BTreeMap<ClientId, Agent<W::Robot>>,
+    monitors: BTreeMap<ClientId, Monitor>,
+    teams: teams::Teams,
+    models: Models,
+    trainer_queue: Vec<(ClientId, TrainerCommand)>,
+    spawn_slots: BTreeSet<usize>,
+    ground_truth_all: bool,
+    pacer: Pacer,
+    stats: SimStats,
+    stop: bool,
+}
+
+impl<W: Physics> Sim<W> {
+    /// A simulation of `world` fed by `events`.
+    pub fn new(cfg: SimConfig, world: W, events: Receiver<Event>) -> Self {
+        Sim {
+            cfg,
+            world,
+            events,
+            agents: BTreeMap::new(),
+            monitors: BTreeMap::new(),
+            teams: teams::Teams::new(),
+            models: Models::new(),
+            trainer_queue: Vec::new(),
+            spawn_slots: BTreeSet::new(),
+            ground_truth_all: cfg.ground_truth,
+            pacer: Pacer::new(),
+            stats: SimStats::default(),
+            stop: false,
+        }
+    }
+
+    /// Runs until `(killsim)` or until every event sender is gone.
+    pub fn run(mut self) -> SimStats {
+        self.models.preload_naos();
+        while self.cycle() {}
+        info!("simulation stopped after {} cycles", self.stats.cycles);
+        self.stats
+    }
+
+    /// One cycle (see the module doc); false once the simulation should stop.
+    pub fn cycle(&mut self) -> bool {
+        self.collect();
+        if self.stop {
+            return false;
+        }
+        let now = Instant::now();
+        if self.cfg.simspark_lag {
+            for a in self.agents.values_mut() {
+                if let Some(m) = a.held.take() {
+                    a.deliver(m, now);
+                }
+            }
+        }
+        self.apply();
+        self.world.step();
+        self.stats.cycles += 1;
+        self.sense();
+        true
+    }
+
+    /// Simulated time after the last step, s.
+    pub fn time(&self) -> f64 {
+        self.stats.cycles as f64 * CYCLE
+    }
+
+    /// The world (for tests).
+    pub fn world(&self) -> &W {
+        &self.world
+    }
+
+    fn has_robots(&self) -> bool {
+        self.agents
+            .values()
+            .any(|a| !a.closed && (a.robot.is_some() || a.scene.is_some()))
+    }
+
+    /// Phase 1 (see the module doc).
+    fn collect(&mut self) {
+        while let Ok(ev) = self.events.try_recv() {
+            self.handle(ev);
+        }
+        loop {
+            if self.stop {
+                return;
+            }
+            let now = Instant::now();
+            // Without real time, a server with no robots waits for one instead of stepping an
+            // empty world flat out: no CPU burnt, and simulated time starts with the first
+            // robot, so the same command stream gives the same perceptions on every run.
+            let idle = !self.cfg.real_time && !self.has_robots();
+            let deadline = if self.cfg.real_time {
+                Some(self.pacer.deadline(now))
+            } else {
+                None
+            };
+            let sync_expiry = if self.cfg.sync {
+                self.expire_silent(now)
+            } else {
+                None
+            };
+            let until = match (sync_expiry, deadline) {
+                _ if idle => now + IDLE_POLL,
+                (None, None) => break,
+                (None, Some(d)) if now >= d => break,
+                (None, Some(d)) => d,
+                (Some(e), _) => e,
+            };
+            match self
+                .events
+                .recv_timeout(until.saturating_duration_since(now))
+            {
+                Ok(ev) => self.handle(ev),
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => self.stop = true,
+            }
+        }
+        if self.cfg.real_time {
+            self.pacer.advance(Instant::now());
+        }
+    }
+
+    /// Disconnects blocking agents silent past the sync timeout; returns when the next one
+    /// would expire, or `None` if no agent blocks.
+    fn expire_silent(&mut self, now: Instant) -> Option<Instant> {
+        let timeout = self.cfg.sync_timeout;
+        let mut next: Option<Instant> = None;
+        for a in self.agents.values_mut().filter(|a| a.blocks()) {
+            let expiry = a.last_heard.max(a.awaiting_since) + timeout;
+            if now >= expiry {
+                warn!(
+                    "agent {} ({}): no (syn) for {:.1} s in sync mode, disconnecting",
+                    a.id,
+                    a.peer,
+                    timeout.as_secs_f64()
+                );
+                a.close();
+                self.stats.sync_timeouts += 1;
+            } else {
+                next = Some(next.map_or(expiry, |n| n.min(expiry)));
+            }
+        }
+        next
+    }
+
+    fn handle(&mut self, ev: Event) {
+        match ev {
+            Event::Connected {
+                client,
+                kind: ClientKind::Agent,
+                peer,
+                outbox,
+            } => {
+                debug!("agent {client} ({peer}) connected");
+                self.agents.insert(
+                    client,
+                    Agent::new(client, peer, outbox, self.ground_truth_all),
+                );
+            }
+            Event::Connected {
+                client,
+                kind: ClientKind::Monitor,
+                peer,
+                outbox,
+            } => {
+                debug!("monitor {client} ({peer}) connected");
+                self.monitors.insert(client, Monitor { outbox });
+            }
+            Event::Agent { client, commands } => {
+                let Some(a) = self.agents.get_mut(&client) else {
+                    return;
+                };
+                if let Some(o) = &a.outbox {
+                    o.handled();
+                }
+                if a.closed {
+                    return;
+                }
+                a.last_heard = Instant::now();
+                let models = &mut self.models;
+                for c in commands {
+                    a.take(c, |path, params| models.load(path, params));
+                }
+            }
+            Event::Trainer { client, commands } => {
+                if let Some(m) = self.monitors.get(&client) {
+                    m.outbox.handled();
+                    // killsim acts at once: an idle server runs no apply phase.
+                    if commands
+                        .iter()
+                        .any(|c| matches!(c, TrainerCommand::KillSim))
+                    {
+                        info!("monitor {client}: killsim, shutting down");
+                        self.stop = true;
+                    }
+                    self.trainer_queue
+                        .extend(commands.into_iter().map(|c| (client, c)));
+                }
+            }
+            Event::Closed { client } => {
+                if let Some(a) = self.agents.get_mut(&client) {
+                    a.close();
+                }
+                self.monitors.remove(&client);
+            }
+        }
+    }
+
+    /// Phase 5: perceptions of the new state.
+    fn sense(&mut self) {
+        let now = Instant::now();
+        let time = self.time();
+        let lag = self.cfg.simspark_lag;
+        for a in self.agents.values_mut() {
+            let Some(robot) = a.robot.filter(|_| !a.closed) else {
+                continue;
+            };
+            let sense = self.world.sense(robot);
+            let torso = sense.torso;
+            let gs = GsInfo {
+                announce: if a.announce {
+                    a.registration.map(|(side, unum)| (unum, side))
+                } else {
+                    None
+                },
+                game_time: 0.0,
+                play_mode: PlayMode::BeforeKickOff,
+            };
+            a.announce = false;
+            let message = percept::build(time, gs, a.ground_truth.then_some(&torso), sense);
+            if lag {
+                a.held = Some(message);
+            } else {
+                a.deliver(message, now);
+            }
+        }
+    }
+}

@@ -1,0 +1,109 @@
+//! Assembling one agent's perception: `time`, `GS`, the ground-truth extension when enabled,
+//! then the robot's own percepts in SimSpark's order (§2.1).
+
+use std::fmt::Write as _;
+
+use bytes::Bytes;
+use nalgebra::{Isometry3, Vector3};
+use spark_protocol::PlayMode;
+use spark_protocol::agent::{GameState, Percept, Perception, Side};
+
+use super::physics::Sense;
+
+/// What GS says this cycle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GsInfo {
+    /// `(unum N) (team S)`: only in the first GS after a successful `init` (§2.3).
+    pub announce: Option<(i64, Side)>,
+    /// Game time (stays 0 before kick-off).
+    pub game_time: f64,
+    /// Play mode.
+    pub play_mode: PlayMode,
+}
+
+/// Writes one perception message.
+///
+/// `ground_truth` is the torso pose, written as the extension predicates
+/// `(mypos X Y Z)(myorien DEG)(myquat W X Y Z)` right after GS (world frame, metres, 4
+/// decimals; `myorien` is the heading of the robot's forward axis, local +y, measured
+/// counter-clockwise from world +x, as SimSpark's `myorien`).
+pub fn build(time: f64, gs: GsInfo, ground_truth: Option<&Isometry3<f64>>, sense: Sense) -> Bytes {
+    let mut out = String::with_capacity(1024);
+    let head = Perception {
+        percepts: vec![
+            Percept::Time(time),
+            Percept::GameState(GameState {
+                unum: gs.announce.map(|(u, _)| u),
+                team: gs.announce.map(|(_, s)| s),
+                score_left: Some(0),
+                score_right: Some(0),
+                time: Some(gs.game_time),
+                play_mode: Some(gs.play_mode),
+            }),
+        ],
+    };
+    head.write(&mut out);
+    if let Some(torso) = ground_truth {
+        write_ground_truth(&mut out, torso);
+    }
+    Perception {
+        percepts: sense.percepts,
+    }
+    .write(&mut out);
+    Bytes::from(out)
+}
+
+fn write_ground_truth(out: &mut String, torso: &Isometry3<f64>) {
+    let p = torso.translation.vector;
+    let forward = torso.rotation * Vector3::y();
+    let heading = forward.y.atan2(forward.x).to_degrees();
+    let q = torso.rotation.quaternion();
+    let _ = write!(
+        out,
+        "(mypos {:.4} {:.4} {:.4})(myorien {:.4})(myquat {:.4} {:.4} {:.4} {:.4})",
+        p.x, p.y, p.z, heading, q.w, q.i, q.j, q.k
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Translation3, UnitQuaternion};
+
+    #[test]
+    fn layout_with_and_without_ground_truth() {
+        let gs = GsInfo {
+            announce: Some((7, Side::Right)),
+            game_time: 0.0,
+            play_mode: PlayMode::BeforeKickOff,
+        };
+        let sense = Sense {
+            percepts: vec![],
+            vision_slot: 0,
+            torso: Isometry3::identity(),
+        };
+        let m = build(1.5, gs, None, sense.clone());
+        assert_eq!(
+            &m[..],
+            b"(time (now 1.50))(GS (unum 7) (team right) (sl 0) (sr 0) (t 0.00) (pm BeforeKickOff))"
+        );
+        let torso = Isometry3::from_parts(
+            Translation3::new(1.0, -2.0, 0.385),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -90f64.to_radians()),
+        );
+        let gs = GsInfo {
+            announce: None,
+            ..gs
+        };
+        let m = build(0.02, gs, Some(&torso), sense);
+        let text = std::str::from_utf8(&m).unwrap();
+        assert!(
+            text.ends_with(
+                "(mypos 1.0000 -2.0000 0.3850)(myorien 0.0000)(myquat 0.7071 0.0000 0.0000 -0.7071)"
+            ),
+            "{text}"
+        );
+        // The extension parses as ordinary predicates.
+        assert_eq!(Perception::parse(&m).unwrap().percepts.len(), 5);
+    }
+}

@@ -1,0 +1,115 @@
+//! Handshake: scene, the first perception, init, and what a standing robot perceives.
+
+use spark_e2e::{Server, handshake};
+use spark_protocol::agent::{Percept, Side};
+
+const SYNC: &[&str] = &["--sync", "--no-real-time"];
+
+fn check_type(server: &Server, scene: &str, unum: u32, hinges: usize, side: Side) {
+    let (mut a, first) = handshake(server, scene, unum, "Alpha");
+    // The first perception comes once the robot is built: time, GS without unum, joints.
+    assert!(first.time().is_some());
+    let gs = first.game_state().expect("GS");
+    assert_eq!((gs.unum, gs.team), (None, None));
+    assert_eq!(first.hinge_joints().count(), hinges, "{scene}");
+    assert!(matches!(first.percepts[0], Percept::Time(_)));
+    assert!(matches!(first.percepts[1], Percept::GameState(_)));
+
+    // GS carries unum and team exactly once, in the perception after init.
+    let after_init = a.recv();
+    let gs = after_init.game_state().expect("GS");
+    assert_eq!(gs.unum, Some(i64::from(unum)));
+    assert_eq!(gs.team, Some(side));
+    for _ in 0..25 {
+        a.send("(syn)");
+        let p = a.recv();
+        assert_eq!(p.game_state().and_then(|g| g.unum), None);
+        assert_eq!(p.hinge_joints().count(), hinges);
+    }
+    a.send("(syn)");
+    let p = a.recv();
+    let gyr = p.gyro().expect("GYR").value;
+    assert!(
+        gyr.iter().all(|v| v.abs() < 5.0),
+        "standing robot turns: {gyr:?}"
+    );
+    let acc = p.accelerometer().expect("ACC").value;
+    assert!(
+        acc[0].abs() < 0.5 && acc[1].abs() < 0.5 && (acc[2] - 9.81).abs() < 0.5,
+        "ACC of a standing robot: {acc:?}"
+    );
+    let feet: Vec<&str> = p.force_resistances().map(|f| f.name.as_str()).collect();
+    assert!(
+        feet.contains(&"lf") && feet.contains(&"rf"),
+        "FRP of both feet: {feet:?}"
+    );
+    for f in p
+        .force_resistances()
+        .filter(|f| f.name == "lf" || f.name == "rf")
+    {
+        assert!(f.force[2] > 5.0, "foot carries weight: {f:?}");
+    }
+}
+
+#[test]
+fn type0_and_type4_handshake() {
+    let server = Server::start(SYNC);
+    assert!(
+        server.startup_line.contains("sync, no real time"),
+        "{}",
+        server.startup_line
+    );
+    check_type(&server, "rsg/agent/nao/nao.rsg", 1, 22, Side::Left);
+    check_type(&server, "rsg/agent/nao/nao_hetero.rsg 4", 2, 24, Side::Left);
+}
+
+#[test]
+fn second_team_is_right_and_third_refused() {
+    let server = Server::start(SYNC);
+    let (mut a, _) = handshake(&server, "rsg/agent/nao/nao.rsg", 0, "A");
+    assert_eq!(a.recv().game_state().unwrap().team, Some(Side::Left));
+    // In sync mode every robot's agent must answer each cycle while the next one joins.
+    let mut others = Vec::new();
+    for (team, scene) in [
+        ("B", "rsg/agent/nao/nao_hetero.rsg 2"),
+        ("C", "rsg/agent/nao/nao.rsg"),
+    ] {
+        let mut n = server.agent();
+        n.send(&format!("(scene {scene})"));
+        // Let the scene reach the server before the (syn)s that end this cycle.
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        a.send("(syn)");
+        for o in &mut others {
+            let o: &mut spark_e2e::Client = o;
+            o.send("(syn)");
+        }
+        a.recv();
+        for o in &mut others {
+            let o: &mut spark_e2e::Client = o;
+            o.recv();
+        }
+        n.recv();
+        n.send(&format!("(init (unum 0)(teamname {team}))(syn)"));
+        a.send("(syn)");
+        for o in &mut others {
+            let o: &mut spark_e2e::Client = o;
+            o.send("(syn)");
+        }
+        a.recv();
+        for o in &mut others {
+            let o: &mut spark_e2e::Client = o;
+            o.recv();
+        }
+        let p = n.recv();
+        let gs = p.game_state().unwrap();
+        if team == "B" {
+            assert_eq!((gs.unum, gs.team), (Some(1), Some(Side::Right)));
+        } else {
+            // Refused: no unum/team, but the agent keeps its robot and its perceptions.
+            assert_eq!((gs.unum, gs.team), (None, None));
+            assert_eq!(p.hinge_joints().count(), 22);
+        }
+        others.push(n);
+    }
+    assert!(server.log().contains("third team"), "{}", server.log());
+}

@@ -1,0 +1,213 @@
+//! The motion subcommands: `retarget` and `clip info|render|export-bvh|make`.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::{Args, Subcommand};
+use spark_motions::clip::Clip;
+use spark_motions::handmade::{Handmade, make};
+use spark_motions::nao::{NaoModel, to_bvh};
+use spark_motions::quality::QualityReport;
+use spark_motions::render::{SourceView, contact_sheet, joint_curves};
+use spark_motions::retarget::{JointMap, RetargetOptions, SourceTrack, retarget as run_retarget};
+use spark_motions::skeleton::Skeleton;
+
+/// `retarget IN.bvh --out clip.json [--type N] [--map map.toml]`.
+#[derive(Debug, Args)]
+pub struct RetargetArgs {
+    /// Source BVH file.
+    input: PathBuf,
+    /// Clip to write.
+    #[arg(long)]
+    out: PathBuf,
+    /// Robot type 0-4.
+    #[arg(long = "type", default_value_t = 0)]
+    robot_type: u8,
+    /// Joint map TOML (default: built-in convention or a guess from names).
+    #[arg(long)]
+    map: Option<PathBuf>,
+    /// Also write a contact sheet PNG (source and Nao).
+    #[arg(long)]
+    sheet: Option<PathBuf>,
+}
+
+/// `clip ...`.
+#[derive(Debug, Subcommand)]
+pub enum ClipCommand {
+    /// Print a clip's metadata and quality report.
+    Info {
+        /// Clip file.
+        clip: PathBuf,
+    },
+    /// Draw a contact sheet (and optionally joint curves) PNG.
+    Render {
+        /// Clip file.
+        clip: PathBuf,
+        /// Contact sheet PNG.
+        #[arg(long)]
+        out: PathBuf,
+        /// Joint angle curves PNG.
+        #[arg(long)]
+        curves: Option<PathBuf>,
+        /// Source BVH to draw beside the Nao.
+        #[arg(long)]
+        bvh: Option<PathBuf>,
+        /// Frames on the sheet.
+        #[arg(long, default_value_t = 8)]
+        columns: usize,
+    },
+    /// Write the clip as a BVH of the Nao (one channel per hinge).
+    ExportBvh {
+        /// Clip file.
+        clip: PathBuf,
+        /// BVH file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Make a hand-made clip: wave, squat, hands-opposite, walk-in-place.
+    Make {
+        /// Clip kind.
+        kind: String,
+        /// Clip file.
+        #[arg(long)]
+        out: PathBuf,
+        /// Robot type 0-4.
+        #[arg(long = "type", default_value_t = 0)]
+        robot_type: u8,
+    },
+}
+
+fn read_bvh(p: &PathBuf) -> anyhow::Result<spark_motions::bvh::Bvh> {
+    let s = std::fs::read_to_string(p).with_context(|| p.display().to_string())?;
+    spark_motions::bvh::parse(&s).with_context(|| p.display().to_string())
+}
+
+fn source_for(
+    bvh: &spark_motions::bvh::Bvh,
+    map: Option<JointMap>,
+) -> anyhow::Result<(SourceTrack, Skeleton, JointMap)> {
+    let skel = Skeleton::from_bvh(bvh);
+    let map = match map {
+        Some(m) => m,
+        None => JointMap::detect(&skel)?,
+    };
+    Ok((
+        SourceTrack::build(bvh, &map, spark_motions::clip::DT)?,
+        skel,
+        map,
+    ))
+}
+
+/// Runs `retarget`.
+pub fn retarget(a: RetargetArgs) -> anyhow::Result<()> {
+    let bvh = read_bvh(&a.input)?;
+    let map = match &a.map {
+        Some(p) => Some(JointMap::from_toml(
+            &std::fs::read_to_string(p).with_context(|| p.display().to_string())?,
+        )?),
+        None => None,
+    };
+    let model = NaoModel::load(a.robot_type)?;
+    let (track, skel, map) = source_for(&bvh, map)?;
+    let name = a
+        .input
+        .file_stem()
+        .map_or("clip".into(), |s| s.to_string_lossy().into_owned());
+    let opts = RetargetOptions {
+        map: Some(map.clone()),
+        name,
+        source: a
+            .input
+            .file_name()
+            .map(|s| s.to_string_lossy().into_owned()),
+        ..RetargetOptions::default()
+    };
+    let clip = run_retarget(&track, &model, &opts)?;
+    clip.save(&a.out)?;
+    println!(
+        "{} -> {} ({} convention, {} frames, type {})",
+        a.input.display(),
+        a.out.display(),
+        map.convention,
+        clip.frames.len(),
+        a.robot_type
+    );
+    println!("{}", QualityReport::of(&clip, &model));
+    if let Some(sheet) = &a.sheet {
+        let view = SourceView {
+            track: &track,
+            names: &skel.names,
+            parents: &skel.parents,
+        };
+        contact_sheet(sheet, &clip, &model, Some(&view), 8)?;
+    }
+    Ok(())
+}
+
+/// Runs a `clip` subcommand.
+pub fn clip(c: ClipCommand) -> anyhow::Result<()> {
+    match c {
+        ClipCommand::Info { clip } => {
+            let c = Clip::load(&clip)?;
+            let model = NaoModel::load(c.robot_type)?;
+            println!(
+                "{}: {} frames, {:.2} s, dt {}, type {}, looping {}, source {}",
+                c.name,
+                c.frames.len(),
+                c.duration(),
+                c.dt,
+                c.robot_type,
+                c.looping,
+                c.source.as_deref().unwrap_or("-")
+            );
+            println!("joints: {}", c.joints.join(" "));
+            println!("{}", QualityReport::of(&c, &model));
+        }
+        ClipCommand::Render {
+            clip,
+            out,
+            curves,
+            bvh,
+            columns,
+        } => {
+            let c = Clip::load(&clip)?;
+            let model = NaoModel::load(c.robot_type)?;
+            match bvh {
+                Some(p) => {
+                    let b = read_bvh(&p)?;
+                    let (track, skel, _) = source_for(&b, None)?;
+                    let view = SourceView {
+                        track: &track,
+                        names: &skel.names,
+                        parents: &skel.parents,
+                    };
+                    contact_sheet(&out, &c, &model, Some(&view), columns)?;
+                }
+                None => contact_sheet(&out, &c, &model, None, columns)?,
+            }
+            if let Some(p) = curves {
+                joint_curves(&p, &c, &model)?;
+            }
+        }
+        ClipCommand::ExportBvh { clip, out } => {
+            let c = Clip::load(&clip)?;
+            let model = NaoModel::load(c.robot_type)?;
+            let torso: Vec<_> = c.frames.iter().map(|f| f.torso_iso(&model)).collect();
+            let b = to_bvh(&model, &torso, &c.model_angles(&model), c.dt);
+            std::fs::write(&out, spark_motions::bvh::write(&b))
+                .with_context(|| out.display().to_string())?;
+        }
+        ClipCommand::Make {
+            kind,
+            out,
+            robot_type,
+        } => {
+            let model = NaoModel::load(robot_type)?;
+            let c = make(Handmade::from_name(&kind)?, &model);
+            c.save(&out)?;
+            println!("{} -> {} ({} frames)", kind, out.display(), c.frames.len());
+            println!("{}", QualityReport::of(&c, &model));
+        }
+    }
+    Ok(())
+}

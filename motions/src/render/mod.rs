@@ -27,6 +27,15 @@ fn side_colour(name: &str) -> u8 {
     }
 }
 
+/// Nao names start with their side letter (`raj1`, `lfoot`); `hj*`, `head`, `neck` are central.
+fn nao_colour(name: &str) -> u8 {
+    match name.as_bytes().first() {
+        Some(b'r') => 1,
+        Some(b'l') => 2,
+        _ => 0,
+    }
+}
+
 /// Stick segments of the Nao in one frame.
 pub fn nao_segments(model: &NaoModel, clip: &Clip, frame: usize) -> Vec<Seg> {
     let angles = clip.model_angles(model);
@@ -36,13 +45,13 @@ pub fn nao_segments(model: &NaoModel, clip: &Clip, frame: usize) -> Vec<Seg> {
     let mut segs = Vec::new();
     for j in &model.joints {
         let a = d[j.parent] * j.anchor;
-        segs.push((attach[j.parent], a, side_colour(&j.name)));
+        segs.push((attach[j.parent], a, nao_colour(&j.name)));
         attach[j.child] = a;
     }
     for (b, body) in model.bodies.iter().enumerate() {
         if b != 0 && !model.joints.iter().any(|j| j.parent == b) {
             let c = d[b] * Point3::from(body.rest.translation.vector);
-            segs.push((attach[b], c, side_colour(&body.name)));
+            segs.push((attach[b], c, nao_colour(&body.name)));
         }
     }
     segs

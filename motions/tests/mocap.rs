@@ -19,16 +19,119 @@ fn report(name: &str, ty: u8) -> QualityReport {
     r
 }
 
+const ALL: [&str; 6] = [
+    "cmu_02_01_walk_mb.bvh",
+    "cmu_13_29_squats_mb_excerpt.bvh",
+    "cmu_141_16_wave_mb_reexport.bvh",
+    "cmu_10_01_idle_daz_excerpt.bvh",
+    "cmu_08_08_walk_daz.bvh",
+    "fair1_wave_hello_animdrawings.bvh",
+];
+
+/// The hard targets that the pipeline meets by construction, on type 0 and type 4.
 #[test]
-fn print_all() {
-    for f in [
-        "cmu_02_01_walk_mb.bvh",
-        "cmu_13_29_squats_mb_excerpt.bvh",
-        "cmu_141_16_wave_mb_reexport.bvh",
-        "cmu_10_01_idle_daz_excerpt.bvh",
-        "cmu_08_08_walk_daz.bvh",
-        "fair1_wave_hello_animdrawings.bvh",
-    ] {
-        report(f, 0);
+fn no_limit_or_speed_violations_on_types_0_and_4() {
+    for ty in [0u8, 4] {
+        for f in ALL {
+            let r = report(f, ty);
+            assert_eq!(r.limit_violations, 0, "{f}");
+            assert_eq!(r.speed_violations, 0, "{f}");
+            assert!(r.foot_error_mean_cm.unwrap() <= 2.0, "{f}: {r}");
+        }
     }
+}
+
+/// Figures reached now (not yet the targets, see the crate README): hand error mean <= 2 cm
+/// is met by both waves only; stance sliding is 1.4-4.8 cm (target 1 cm); CoM over support in every
+/// frame is met by idle, squats reach 96 %. These bounds catch regressions from the measured values.
+#[test]
+fn measured_quality_does_not_regress() {
+    let cases = [
+        // file, hand mean max cm, slide max cm, min CoM share
+        ("cmu_141_16_wave_mb_reexport.bvh", 1.0, 1.6, 0.0),
+        ("fair1_wave_hello_animdrawings.bvh", 0.3, 2.4, 0.99),
+        ("cmu_10_01_idle_daz_excerpt.bvh", 4.0, 5.0, 1.0),
+        ("cmu_13_29_squats_mb_excerpt.bvh", 8.5, 3.0, 0.95),
+        ("cmu_02_01_walk_mb.bvh", 3.0, 2.2, 0.4),
+        ("cmu_08_08_walk_daz.bvh", 7.5, 3.8, 0.15),
+    ];
+    for (f, hand, slide, com) in cases {
+        let r = report(f, 0);
+        assert!(r.hand_error_mean_cm.unwrap() <= hand, "{f}: {r}");
+        assert!(r.stance_slide_cm <= slide, "{f}: {r}");
+        assert!(r.com_support_share >= com, "{f}: {r}");
+    }
+}
+
+#[test]
+fn builtin_maps_are_detected_and_guessing_agrees() {
+    use spark_motions::retarget::JointMap;
+    use spark_motions::skeleton::Skeleton;
+    let want = [
+        "cmu-motionbuilder",
+        "cmu-motionbuilder",
+        "cmu-motionbuilder",
+        "cmu-daz",
+        "cmu-daz",
+        "animated-drawings",
+    ];
+    for (f, w) in ALL.iter().zip(want) {
+        let skel = Skeleton::from_bvh(&load(f));
+        let m = JointMap::detect(&skel).unwrap();
+        assert_eq!(m.convention, w, "{f}");
+        let g = JointMap::guess(&skel).unwrap();
+        assert_eq!(
+            (g.left.hip.as_str(), g.right.elbow.as_str()),
+            (m.left.hip.as_str(), m.right.elbow.as_str()),
+            "{f}"
+        );
+        let toml = format!(
+            "convention = \"t\"\nhips = \"{}\"\nneck = \"{}\"\nhead = \"{}\"\n[left]\n{}\n[right]\n{}\n",
+            m.hips,
+            m.neck,
+            m.head,
+            side(&m.left),
+            side(&m.right)
+        );
+        let t = JointMap::from_toml(&toml).unwrap();
+        assert_eq!(t.left, m.left);
+    }
+}
+
+fn side(s: &spark_motions::retarget::SideMap) -> String {
+    format!(
+        "shoulder = \"{}\"\nelbow = \"{}\"\nhand = \"{}\"\nhip = \"{}\"\nknee = \"{}\"\nankle = \"{}\"\ntoe = \"{}\"",
+        s.shoulder, s.elbow, s.hand, s.hip, s.knee, s.ankle, s.toe
+    )
+}
+
+#[test]
+fn tpose_frames_and_floor_are_handled() {
+    use spark_motions::retarget::{JointMap, SourceTrack};
+    use spark_motions::skeleton::Skeleton;
+    for (f, tpose) in [
+        ("cmu_13_29_squats_mb_excerpt.bvh", true),
+        ("cmu_10_01_idle_daz_excerpt.bvh", true),
+        ("cmu_141_16_wave_mb_reexport.bvh", false),
+        ("fair1_wave_hello_animdrawings.bvh", false),
+    ] {
+        let b = load(f);
+        let m = JointMap::detect(&Skeleton::from_bvh(&b)).unwrap();
+        let t = SourceTrack::build(&b, &m, 0.02).unwrap();
+        assert_eq!(t.dropped_tpose, tpose, "{f}");
+        let head = t.pos[0][t.idx.head].z;
+        assert!((1.3..1.9).contains(&head), "{f}: head at {head} m");
+    }
+    let b = load("cmu_08_08_walk_daz.bvh");
+    let m = JointMap::detect(&Skeleton::from_bvh(&b)).unwrap();
+    let t = SourceTrack::build(&b, &m, 0.02).unwrap();
+    let low = t
+        .pos
+        .iter()
+        .map(|p| p[t.idx.left.ankle].z)
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        low.abs() < 0.12,
+        "floor of 08_08 not removed: lowest ankle {low}"
+    );
 }

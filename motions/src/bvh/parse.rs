@@ -130,7 +130,7 @@ impl<'a> Parser<'a> {
         {
             self.pos += 1;
             let n = self.number("channel count")?;
-            if n < 0.0 || n > 6.0 || n.fract() != 0.0 {
+            if !(0.0..=6.0).contains(&n) || n.fract() != 0.0 {
                 self.pos -= 1;
                 return Err(self.err(BvhErrorKind::BadNumber(format!("{n} channels"))));
             }

@@ -207,7 +207,7 @@ impl Clip {
                 self.version
             )));
         }
-        if !(self.dt > 0.0) {
+        if self.dt.is_nan() || self.dt <= 0.0 {
             return Err(MotionError::Clip(format!(
                 "dt {} must be positive",
                 self.dt

@@ -79,6 +79,8 @@ fn foot_rot(yaw: f64, pitch: f64) -> UnitQuaternion<f64> {
 }
 
 /// Retargets a prepared source track.
+// Parallel per-frame, per-side arrays read best with index loops.
+#[allow(clippy::needless_range_loop)]
 pub fn retarget(
     src: &SourceTrack,
     model: &NaoModel,

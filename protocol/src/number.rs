@@ -12,6 +12,18 @@
 
 use std::fmt::Write as _;
 
+/// "00" to "99", for writing two digits at once.
+const DIGIT_PAIRS: [u8; 200] = {
+    let mut table = [0u8; 200];
+    let mut i = 0;
+    while i < 100 {
+        table[2 * i] = b'0' + (i / 10) as u8;
+        table[2 * i + 1] = b'0' + (i % 10) as u8;
+        i += 1;
+    }
+    table
+};
+
 /// Powers of ten that an `f64` holds exactly (10^0 ..= 10^22).
 const EXACT_POW10: [f64; 23] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
@@ -27,47 +39,90 @@ const EXACT_POW10: [f64; 23] = [
 /// both exact in an `f64`, gives the correctly rounded quotient (Clinger's fast path).
 pub fn parse_f64(text: &str) -> Option<f64> {
     let bytes = text.as_bytes();
-    let (negative, mut i) = match bytes.first() {
+    let (negative, unsigned) = match bytes {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, bytes),
+    };
+    // One pass over `digits[.digits]`; anything else (an exponent, say) takes the slow path.
+    let mut mantissa: u64 = 0;
+    let mut digits = 0u32;
+    let mut fraction_digits = 0u32;
+    let mut seen_dot = false;
+    for &b in unsigned {
+        match b {
+            b'0'..=b'9' => {
+                mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
+                digits += 1;
+                fraction_digits += u32::from(seen_dot);
+            }
+            b'.' if !seen_dot => seen_dot = true,
+            _ => return parse_f64_slow(text),
+        }
+    }
+    if digits == 0 {
+        return None;
+    }
+    if digits > 15 || fraction_digits as usize >= EXACT_POW10.len() {
+        return parse_f64_slow(text);
+    }
+    let value = mantissa as f64 / EXACT_POW10[fraction_digits as usize];
+    Some(if negative { -value } else { value })
+}
+
+/// Reads a plain decimal (`[+-]digits[.digits]`, at most 15 significant digits) at the start
+/// of `bytes` and returns it with the number of bytes it took. `None` when there is no such
+/// prefix or it needs the slow path; the caller checks what follows.
+pub(crate) fn parse_decimal_prefix(bytes: &[u8]) -> Option<(f64, usize)> {
+    let (negative, start) = match bytes.first() {
         Some(b'-') => (true, 1),
         Some(b'+') => (false, 1),
-        Some(_) => (false, 0),
-        None => return None,
+        _ => (false, 0),
     };
     let mut mantissa: u64 = 0;
     let mut digits = 0u32;
     let mut fraction_digits = 0u32;
-    let int_start = i;
-    while let Some(&b) = bytes.get(i) {
-        if !b.is_ascii_digit() {
-            break;
+    let mut seen_dot = false;
+    let mut len = start;
+    for &b in &bytes[start..] {
+        match b {
+            b'0'..=b'9' => {
+                mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
+                digits += 1;
+                fraction_digits += u32::from(seen_dot);
+            }
+            b'.' if !seen_dot => seen_dot = true,
+            _ => break,
         }
-        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
-        digits += 1;
+        len += 1;
+    }
+    if digits == 0 || digits > 15 {
+        return None;
+    }
+    let value = mantissa as f64 / EXACT_POW10[fraction_digits as usize];
+    Some((if negative { -value } else { value }, len))
+}
+
+/// The full grammar, with the standard library doing the rounding.
+fn parse_f64_slow(text: &str) -> Option<f64> {
+    let bytes = text.as_bytes();
+    let mut i = usize::from(matches!(bytes.first(), Some(b'+' | b'-')));
+    let int_start = i;
+    while bytes.get(i).is_some_and(u8::is_ascii_digit) {
         i += 1;
     }
     let mut any_digit = i > int_start;
     if bytes.get(i) == Some(&b'.') {
         i += 1;
         let frac_start = i;
-        while let Some(&b) = bytes.get(i) {
-            if !b.is_ascii_digit() {
-                break;
-            }
-            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
-            digits += 1;
+        while bytes.get(i).is_some_and(u8::is_ascii_digit) {
             i += 1;
         }
-        fraction_digits = (i - frac_start) as u32;
         any_digit |= i > frac_start;
     }
     if !any_digit {
         return None;
     }
-    if i == bytes.len() && digits <= 15 && (fraction_digits as usize) < EXACT_POW10.len() {
-        let value = mantissa as f64 / EXACT_POW10[fraction_digits as usize];
-        return Some(if negative { -value } else { value });
-    }
-    // Exponent or many digits: check the grammar, then let the standard library round.
     if matches!(bytes.get(i), Some(b'e' | b'E')) {
         i += 1;
         if matches!(bytes.get(i), Some(b'+' | b'-')) {
@@ -101,6 +156,7 @@ pub fn parse_i64(text: &str) -> Option<i64> {
 ///
 /// Non-finite values print as C does on Linux (`nan`, `-nan`, `inf`, `-inf`); Spark-RS never
 /// sends them, but a writer must not panic on them.
+#[inline]
 pub fn write_f2(out: &mut String, value: f64) {
     if !value.is_finite() {
         write_non_finite(out, value);
@@ -108,30 +164,53 @@ pub fn write_f2(out: &mut String, value: f64) {
     }
     let negative = value.is_sign_negative();
     let magnitude = value.abs();
-    // Fast path: scale by 100 and round. The product can be off by half an ulp, which only
-    // matters when it lands within that distance of a tie; those rare values, and magnitudes
-    // whose hundredths do not fit an integer exactly, go through the exact formatter.
+    // Fast path: scale by 100 and split into whole hundredths and a remainder, both exact. The
+    // product itself can be off by half an ulp (at most `scaled * 2^-53`), which decides the
+    // rounding only when the remainder is that close to one half; those rare values go through
+    // the exact formatter, as do magnitudes whose hundredths do not fit 2^53.
     if magnitude < 1e13 {
         let scaled = magnitude * 100.0;
-        let rounded = scaled.round_ties_even();
-        let distance_to_tie = ((scaled - scaled.trunc()) - 0.5).abs();
-        if distance_to_tie > 1e-6 {
-            let hundredths = rounded as u64;
+        // Through i64: one instruction on x86-64, where a direct u64 cast needs a branch.
+        let whole = scaled as i64 as u64;
+        let remainder = scaled - whole as f64;
+        if (remainder - 0.5).abs() > scaled * 1.2e-16 + 1e-12 {
+            let hundredths = whole + u64::from(remainder > 0.5);
             if negative {
                 out.push('-');
             }
-            let mut buf = itoa_buf();
-            out.push_str(format_u64(&mut buf, hundredths / 100));
+            push_whole(out, hundredths / 100);
             out.push('.');
-            let frac = (hundredths % 100) as u8;
-            out.push(char::from(b'0' + frac / 10));
-            out.push(char::from(b'0' + frac % 10));
+            push_pair(out, (hundredths % 100) as usize);
             return;
         }
     }
     // Rust's precision formatting rounds the exact binary value half to even, as glibc does
     // (checked against the C library by a property test).
     let _ = write!(out, "{value:.2}");
+}
+
+/// Two decimal digits, `n < 100`.
+#[inline]
+fn push_pair(out: &mut String, n: usize) {
+    out.push(char::from(DIGIT_PAIRS[2 * n]));
+    out.push(char::from(DIGIT_PAIRS[2 * n + 1]));
+}
+
+/// A non-negative integer; the short cases (almost every angle and distance) without a loop.
+#[inline]
+fn push_whole(out: &mut String, n: u64) {
+    match n {
+        0..=9 => out.push(char::from(b'0' + n as u8)),
+        10..=99 => push_pair(out, n as usize),
+        100..=999 => {
+            out.push(char::from(b'0' + (n / 100) as u8));
+            push_pair(out, (n % 100) as usize);
+        }
+        _ => {
+            let mut buf = itoa_buf();
+            out.push_str(format_u64(&mut buf, n));
+        }
+    }
 }
 
 /// Appends `value` formatted as a default C++ `ostream` does (`%g`: 6 significant digits,

@@ -8,7 +8,7 @@ use spark_protocol::agent::{
     Command, ForceResistance, GameState, Hear, HingeJoint, Percept, Perception, Polar, Seen,
     SeenPlayer, Side, Speaker, UniversalJoint, Vector3Sensor, Vision,
 };
-use spark_protocol::{ErrorKind, ParseError, PlayMode};
+use spark_protocol::{Document, ErrorKind, ParseError, PlayMode};
 
 fn commands(text: &str) -> Vec<Result<Command, ParseError>> {
     Command::parse_message(text.as_bytes()).expect("well-formed s-expressions")
@@ -141,6 +141,9 @@ fn bad_perceptions_are_located_errors() {
         let err = Perception::parse(text.as_bytes()).unwrap_err();
         assert_eq!(err.offset, offset, "{text}: {err}");
     }
+    // A field order SimSpark never writes is still read.
+    let p = Perception::parse(b"(HJ (ax 1.50) (n hj1))").unwrap();
+    assert_eq!(p.joint_angle("hj1"), Some(1.5));
     let err = Perception::parse(b"(time (now 1.00)").unwrap_err();
     assert_eq!(err, ParseError::new(0, ErrorKind::Unclosed));
 }
@@ -307,6 +310,16 @@ proptest! {
         let back = Perception::parse(text.as_bytes()).unwrap();
         prop_assert_eq!(&back, &p);
         prop_assert_eq!(back.to_string(), text);
+    }
+
+    #[test]
+    fn fast_path_agrees_with_the_general_decoder(percepts in prop::collection::vec(percept(), 0..30)) {
+        let text = Perception { percepts }.to_string();
+        let general = Perception::from_document(&Document::parse(&text).unwrap()).unwrap();
+        prop_assert_eq!(Perception::parse(text.as_bytes()).unwrap(), general);
+        // Other whitespace and a reordered field take the general path and decode the same.
+        let spaced = text.replace(") (", ")\n  (").replace("(n ", "(n\t");
+        prop_assert_eq!(Perception::parse(spaced.as_bytes()).unwrap().to_string(), text);
     }
 
     #[test]

@@ -29,6 +29,8 @@ fn interesting_f64() -> impl Strategy<Value = f64> {
         (-100_000i64..100_000, -3i64..=3)
             .prop_map(|(k, d)| f64::from_bits(((k as f64 / 200.0).to_bits() as i64 + d) as u64)),
         (-1e7..1e7f64),
+        (-1e13..1e13f64),
+        (1e7..1e13f64).prop_map(|v| (v * 200.0).round() / 200.0),
         (-1e-3..1e-3f64),
     ]
 }

@@ -4,6 +4,7 @@
 //! each name, predicates back to back) and keep their order, so `write(parse(m)) == m` for every
 //! message the real server sent. Commands are written in the shortest exact form.
 
+mod canonical;
 mod command;
 mod perception;
 mod vision;

@@ -159,8 +159,21 @@ pub struct Perception {
 
 impl Perception {
     /// Parses one perception message (a frame's payload).
+    ///
+    /// Messages in SimSpark's exact layout take a single-pass fast path; anything else (other
+    /// whitespace, other field order, unknown predicates, errors) goes through
+    /// [`Perception::from_document`], which gives the same result for every message both accept.
     pub fn parse(bytes: &[u8]) -> Result<Perception, ParseError> {
-        let doc = Document::parse_bytes(bytes)?;
+        if let Ok(text) = std::str::from_utf8(bytes) {
+            if let Some(percepts) = super::canonical::parse(text) {
+                return Ok(Perception { percepts });
+            }
+        }
+        Self::from_document(&Document::parse_bytes(bytes)?)
+    }
+
+    /// Decodes a perception from an already parsed message, accepting any layout.
+    pub fn from_document(doc: &Document<'_>) -> Result<Perception, ParseError> {
         let mut percepts = Vec::with_capacity(32);
         for root in doc.roots() {
             percepts.push(parse_percept(root)?);

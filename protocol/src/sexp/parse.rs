@@ -70,10 +70,19 @@ pub fn parse_document(src: &str) -> Result<Document<'_>, ParseError> {
     let bytes = src.as_bytes();
     let mut rest = bytes;
     loop {
-        rest = match spaces(rest) {
-            Ok((r, _)) => r,
-            Err(_) => rest,
-        };
+        // Single spaces separate almost every token; skip one without a parser call.
+        if let [b' ', tail @ ..] = rest {
+            rest = tail;
+        }
+        if rest
+            .first()
+            .is_some_and(|&b| CLASS[b as usize] & SPACE != 0)
+        {
+            rest = match spaces(rest) {
+                Ok((r, _)) => r,
+                Err(_) => rest,
+            };
+        }
         let offset = bytes.len() - rest.len();
         let Some(first) = rest.first() else {
             break;

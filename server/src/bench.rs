@@ -1,27 +1,271 @@
-//! `spark-server bench`: the real server in `--train` mode against raw TCP agents.
+//! `spark-server bench`: this binary started as a real server in `--train` mode against raw
+//! TCP agents that answer every perception with a sine velocity on every joint and `(syn)`;
+//! prints simulated cycles per wall second and the server's CPU time per cycle, next to the
+//! bare physics step rate of the same world measured in-process, so the protocol's share shows.
+//! Build with `--release`: `cargo run --release -p spark-server -- bench`.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::process::{Child, Command, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
 use clap::Args;
+use spark_rsg::SearchPath;
+
+use crate::world::{World, WorldConfig};
 
 /// Bench options.
 #[derive(Debug, Clone, Args)]
 pub struct BenchArgs {
-    /// Agent counts to measure.
+    /// Agent counts to measure (comma-separated).
     #[arg(long, value_delimiter = ',', default_values_t = vec![1usize, 22])]
     pub agents: Vec<usize>,
-    /// Cycles to measure per run.
+    /// Cycles measured per run (after a warm-up of 100).
     #[arg(long, default_value_t = 2000)]
     pub cycles: u64,
+    /// Robot type of every robot (0-4).
+    #[arg(long, default_value_t = 0)]
+    pub robot_type: u8,
 }
 
 /// Why the bench failed.
 #[derive(Debug, thiserror::Error)]
 pub enum BenchError {
-    /// I/O with the server.
+    /// I/O with the server or the system.
     #[error("{0}")]
     Io(#[from] std::io::Error),
+    /// The server did not start as expected.
+    #[error("server: {0}")]
+    Server(String),
+    /// The robot model did not load or build.
+    #[error("model: {0}")]
+    Model(String),
 }
 
-/// Runs the bench.
-pub fn run(_args: &BenchArgs) -> Result<(), BenchError> {
+const WARMUP: u64 = 100;
+
+/// Every joint effector of the Nao (type 4 adds the toes).
+fn effectors(robot_type: u8) -> Vec<String> {
+    let mut v: Vec<String> = ["he1", "he2"].iter().map(|s| s.to_string()).collect();
+    for side in ["l", "r"] {
+        v.extend((1..=4).map(|i| format!("{side}ae{i}")));
+        let legs = if robot_type == 4 { 7 } else { 6 };
+        v.extend((1..=legs).map(|i| format!("{side}le{i}")));
+    }
+    v
+}
+
+fn sine_command(effectors: &[String], t: f64, phase: f64) -> String {
+    let mut s = String::with_capacity(400);
+    for (i, e) in effectors.iter().enumerate() {
+        let v = 1.5 * (std::f64::consts::TAU * 0.5 * t + phase + i as f64 * 0.3).cos();
+        s.push_str(&format!("({e} {v:.3})"));
+    }
+    s.push_str("(syn)");
+    s
+}
+
+/// Runs the bench and prints one line per agent count.
+pub fn run(args: &BenchArgs) -> Result<(), BenchError> {
+    let robot_type = args.robot_type.min(4);
+    println!(
+        "spark-server bench: {} cycles per run, robot type {robot_type}, sine on every joint",
+        args.cycles
+    );
+    for &n in &args.agents {
+        let n = n.max(1);
+        let bare = bare_physics(n, args.cycles, robot_type)?;
+        let (rate, cpu) = served(n, args.cycles, robot_type)?;
+        println!(
+            "{n:>3} agents: {rate:>8.0} cycles/s over TCP, server CPU {:>7.1} µs/cycle; bare physics {bare:>8.0} steps/s; served/bare {:.0}%",
+            cpu * 1e6,
+            100.0 * rate / bare
+        );
+    }
     Ok(())
+}
+
+/// Steps per second of the world alone with `n` robots under the same commands.
+fn bare_physics(n: usize, cycles: u64, robot_type: u8) -> Result<f64, BenchError> {
+    let model = spark_rsg::load_robot(
+        &SearchPath::new(),
+        spark_rsg::NAO_HETERO,
+        &[robot_type.to_string()],
+    )
+    .map_err(|e| BenchError::Model(e.to_string()))?;
+    let mut world = World::new(WorldConfig::default());
+    let mut robots = Vec::new();
+    for i in 0..n {
+        let (x, y) = (-14.0 + 1.2 * (i % 20) as f64, -1.0 - 1.2 * (i / 20) as f64);
+        robots.push(
+            world
+                .spawn_robot(&model, x, y, 0.0)
+                .map_err(|e| BenchError::Model(e.to_string()))?,
+        );
+    }
+    let eff = effectors(robot_type);
+    let mut measure = |count: u64, offset: u64| {
+        let start = Instant::now();
+        for c in 0..count {
+            let t = (c + offset) as f64 * 0.02;
+            for (k, r) in robots.iter().enumerate() {
+                for (i, e) in eff.iter().enumerate() {
+                    let v =
+                        1.5 * (std::f64::consts::TAU * 0.5 * t + k as f64 + i as f64 * 0.3).cos();
+                    let _ = world.set_hinge_velocity(*r, e, v);
+                }
+            }
+            world.step();
+        }
+        start.elapsed()
+    };
+    measure(WARMUP, 0);
+    let elapsed = measure(cycles, WARMUP);
+    Ok(cycles as f64 / elapsed.as_secs_f64())
+}
+
+struct ServerProcess(Child);
+
+impl Drop for ServerProcess {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// Nanoseconds the process has been on a CPU, over all its threads.
+fn cpu_ns(pid: u32) -> Result<u64, BenchError> {
+    let mut total = 0;
+    for task in std::fs::read_dir(format!("/proc/{pid}/task"))? {
+        let path = task?.path().join("schedstat");
+        if let Ok(text) = std::fs::read_to_string(path) {
+            total += text
+                .split_whitespace()
+                .next()
+                .and_then(|v| v.parse::<u64>().ok())
+                .unwrap_or(0);
+        }
+    }
+    Ok(total)
+}
+
+fn start_server() -> Result<(ServerProcess, SocketAddr), BenchError> {
+    let exe = std::env::current_exe()?;
+    let mut child = Command::new(exe)
+        .args([
+            "--train",
+            "--bind",
+            "127.0.0.1",
+            "--agent-port",
+            "0",
+            "--monitor-port",
+            "0",
+        ])
+        .env("RUST_LOG", "warn")
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()?;
+    let stdout = child
+        .stdout
+        .take()
+        .ok_or_else(|| BenchError::Server("no stdout".into()))?;
+    let server = ServerProcess(child);
+    let mut line = String::new();
+    BufReader::new(stdout).read_line(&mut line)?;
+    let addr = line
+        .split("agents ")
+        .nth(1)
+        .and_then(|r| r.split(',').next())
+        .and_then(|a| a.trim().parse().ok())
+        .ok_or_else(|| BenchError::Server(format!("unexpected startup line {line:?}")))?;
+    Ok((server, addr))
+}
+
+fn frame(payload: &str) -> Vec<u8> {
+    let mut f = Vec::with_capacity(4 + payload.len());
+    f.extend_from_slice(&(payload.len() as u32).to_be_bytes());
+    f.extend_from_slice(payload.as_bytes());
+    f
+}
+
+fn recv(stream: &mut TcpStream, buf: &mut Vec<u8>) -> std::io::Result<()> {
+    let mut len = [0u8; 4];
+    stream.read_exact(&mut len)?;
+    buf.resize(u32::from_be_bytes(len) as usize, 0);
+    stream.read_exact(buf)
+}
+
+/// Cycles per second and server CPU seconds per cycle with `n` agents over TCP.
+fn served(n: usize, cycles: u64, robot_type: u8) -> Result<(f64, f64), BenchError> {
+    let (server, addr) = start_server()?;
+    let pid = server.0.id();
+    let counter = Arc::new(AtomicU64::new(0));
+    let stop = Arc::new(AtomicBool::new(false));
+    let eff = Arc::new(effectors(robot_type));
+    let mut threads = Vec::new();
+    for k in 0..n {
+        let mut stream = TcpStream::connect(addr)?;
+        stream.set_nodelay(true)?;
+        stream.set_read_timeout(Some(Duration::from_secs(30)))?;
+        let (counter, stop, eff) = (Arc::clone(&counter), Arc::clone(&stop), Arc::clone(&eff));
+        threads.push(std::thread::spawn(move || -> std::io::Result<()> {
+            stream.write_all(&frame(&format!(
+                "(scene rsg/agent/nao/nao_hetero.rsg {robot_type})"
+            )))?;
+            let mut buf = Vec::new();
+            recv(&mut stream, &mut buf)?;
+            let team = if k % 2 == 0 { "BenchL" } else { "BenchR" };
+            stream.write_all(&frame(&format!("(init (unum 0)(teamname {team}))(syn)")))?;
+            let mut c = 0u64;
+            while !stop.load(Ordering::Relaxed) {
+                recv(&mut stream, &mut buf)?;
+                c += 1;
+                if k == 0 {
+                    counter.fetch_add(1, Ordering::Relaxed);
+                }
+                let cmd = sine_command(&eff, c as f64 * 0.02, k as f64);
+                stream.write_all(&frame(&cmd))?;
+            }
+            Ok(())
+        }));
+        // Let each robot be built before the next agent joins (sync mode never waits for
+        // an agent without a robot, so this only spreads the builds over a few cycles).
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let wait_for = |target: u64| -> Result<(), BenchError> {
+        let end = Instant::now() + Duration::from_secs(600);
+        while counter.load(Ordering::Relaxed) < target {
+            if Instant::now() > end {
+                return Err(BenchError::Server("no progress".into()));
+            }
+            std::thread::sleep(Duration::from_micros(200));
+        }
+        Ok(())
+    };
+    let base = counter.load(Ordering::Relaxed);
+    wait_for(base + WARMUP)?;
+    let (c0, cpu0, t0) = (
+        counter.load(Ordering::Relaxed),
+        cpu_ns(pid)?,
+        Instant::now(),
+    );
+    wait_for(c0 + cycles)?;
+    let (c1, cpu1, t1) = (
+        counter.load(Ordering::Relaxed),
+        cpu_ns(pid)?,
+        Instant::now(),
+    );
+    stop.store(true, Ordering::Relaxed);
+    drop(server);
+    for t in threads {
+        let _ = t.join();
+    }
+    let done = (c1 - c0) as f64;
+    Ok((
+        done / (t1 - t0).as_secs_f64(),
+        (cpu1.saturating_sub(cpu0)) as f64 * 1e-9 / done,
+    ))
 }

@@ -33,7 +33,7 @@ pub fn server_binary() -> PathBuf {
             .and_then(Path::parent)
             .expect("test executable inside target/<profile>/deps");
         let bin = profile_dir.join(format!("spark-server{}", std::env::consts::EXE_SUFFIX));
-        if !bin.exists() {
+        if !bin.exists() || stale(&bin) {
             let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
             let mut cmd = Command::new(cargo);
             cmd.args(["build", "-p", "spark-server", "--bin", "spark-server"]);
@@ -47,6 +47,32 @@ pub fn server_binary() -> PathBuf {
         bin
     })
     .clone()
+}
+
+/// Whether a source file of the server or its libraries is newer than the binary (a plain
+/// `cargo test -p spark-e2e` does not rebuild another package's binary).
+fn stale(bin: &Path) -> bool {
+    fn newest(dir: &Path) -> Option<std::time::SystemTime> {
+        let mut best = None;
+        for entry in std::fs::read_dir(dir).ok()?.flatten() {
+            let path = entry.path();
+            let t = if path.is_dir() {
+                newest(&path)
+            } else {
+                entry.metadata().ok()?.modified().ok()
+            };
+            best = best.max(t);
+        }
+        best
+    }
+    let Ok(built) = std::fs::metadata(bin).and_then(|m| m.modified()) else {
+        return true;
+    };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    ["server/src", "protocol/src", "rsg/src", "rsg/scenes"]
+        .iter()
+        .filter_map(|d| newest(&root.join(d)))
+        .any(|t| t > built)
 }
 
 /// A running server, killed when dropped.

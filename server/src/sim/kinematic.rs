@@ -58,6 +58,11 @@ impl KinematicWorld {
         Self::default()
     }
 
+    /// Robots in the world.
+    pub fn robot_count(&self) -> usize {
+        self.robots.iter().flatten().count()
+    }
+
     fn robot(&self, id: usize) -> Option<&KRobot> {
         self.robots.get(id).and_then(Option::as_ref)
     }

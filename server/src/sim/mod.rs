@@ -25,6 +25,8 @@ pub mod percept;
 pub mod physics;
 mod rapier;
 pub mod teams;
+#[cfg(test)]
+mod tests;
 mod trainer;
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -300,6 +302,11 @@ impl<W: Physics> Sim<W> {
             Event::Closed { client } => {
                 if let Some(a) = self.agents.get_mut(&client) {
                     a.close();
+                    // Without a robot there is nothing to undo at the apply phase; dropping
+                    // it now keeps an idle server's memory flat under connection churn.
+                    if a.robot.is_none() {
+                        self.agents.remove(&client);
+                    }
                 }
                 self.monitors.remove(&client);
             }

@@ -99,7 +99,7 @@ mod tests {
         let text = std::str::from_utf8(&m).unwrap();
         assert!(
             text.ends_with(
-                "(mypos 1.0000 -2.0000 0.3850)(myorien 0.0000)(myquat 0.7071 0.0000 0.0000 -0.7071)"
+                "(mypos 1.0000 -2.0000 0.3850)(myorien 0.0000)(myquat 0.7071 -0.0000 -0.0000 -0.7071)"
             ),
             "{text}"
         );

@@ -1,11 +1,13 @@
-//! Arbitrary bytes through the s-expression parser and every typed decoder built on it: no
-//! panic, errors inside the input, and whatever parses formats to text that parses again to
-//! the same value.
+//! Arbitrary bytes through the s-expression parser and every typed decoder built on it
+//! (perceptions, effector commands, the monitor stream, trainer commands): no panic, errors
+//! inside the input, and whatever parses formats to text that parses again to the same value.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 use spark_protocol::Document;
 use spark_protocol::agent::{Command, Perception};
+use spark_protocol::monitor::MonitorMessage;
+use spark_protocol::trainer;
 
 fuzz_target!(|data: &[u8]| {
     match Document::parse_bytes(data) {
@@ -33,5 +35,26 @@ fuzz_target!(|data: &[u8]| {
             .collect::<Result<_, _>>()
             .expect("every formatted command parses");
         assert_eq!(again, commands);
+    }
+    if let Ok(m) = MonitorMessage::parse_bytes(data) {
+        let mut text = String::new();
+        m.write(&mut text);
+        let again = MonitorMessage::parse(&text).expect("formatted monitor message parses");
+        let mut text2 = String::new();
+        again.write(&mut text2);
+        assert_eq!(text2, text);
+    }
+    if let Ok(text) = std::str::from_utf8(data) {
+        if let Ok(commands) = trainer::parse_commands(text) {
+            let commands: Vec<_> = commands.into_iter().flatten().collect();
+            let mut out = String::new();
+            trainer::write_commands(&mut out, &commands);
+            let again: Vec<_> = trainer::parse_commands(&out)
+                .expect("formatted trainer commands parse")
+                .into_iter()
+                .collect::<Result<_, _>>()
+                .expect("every formatted trainer command parses");
+            assert_eq!(again, commands);
+        }
     }
 });

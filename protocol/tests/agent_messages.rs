@@ -116,6 +116,13 @@ fn bad_commands_are_located_errors_and_spare_their_neighbours() {
     assert!(matches!(err(6).kind, ErrorKind::Missing("message")));
     assert!(matches!(err(7).kind, ErrorKind::NotFinite { .. }));
     assert_eq!(results[8], Ok(Command::Syn));
+    // A stray atom is an error of its own; the commands around it stand.
+    let stray = commands("(syn)garbage(syn)");
+    assert!(matches!(&stray[1], Err(e) if e.offset == 5));
+    assert_eq!(
+        (&stray[0], &stray[2]),
+        (&Ok(Command::Syn), &Ok(Command::Syn))
+    );
     // Not a joint shape at all: kept whole for the server to name in its log.
     assert!(matches!(
         commands("(kick (power 3))")[0],

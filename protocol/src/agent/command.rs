@@ -67,6 +67,7 @@ pub enum Command {
 impl Command {
     /// Parses one message. A malformed s-expression fails the whole message; otherwise each
     /// top-level predicate gets its own result, so one bad command does not lose the others.
+    /// A top-level item that is not a list is an error of its own (SimSpark ignores it).
     pub fn parse_message(bytes: &[u8]) -> Result<Vec<Result<Command, ParseError>>, ParseError> {
         let doc = Document::parse_bytes(bytes)?;
         Ok(doc.roots().map(Command::parse).collect())
@@ -74,6 +75,9 @@ impl Command {
 
     /// Parses one predicate.
     pub fn parse(e: Expr<'_, '_>) -> Result<Command, ParseError> {
+        if !e.is_list() {
+            return Err(e.expected("a command such as (syn)"));
+        }
         let Some(name) = e.head() else {
             return Ok(Command::Unknown(e.to_sexp()));
         };

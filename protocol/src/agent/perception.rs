@@ -175,7 +175,8 @@ impl Perception {
     /// Decodes a perception from an already parsed message, accepting any layout.
     pub fn from_document(doc: &Document<'_>) -> Result<Perception, ParseError> {
         let mut percepts = Vec::with_capacity(32);
-        for root in doc.roots() {
+        // SimSpark ignores top-level items that are not lists; so does Spark-RS.
+        for root in doc.roots().filter(|r| r.is_list()) {
             percepts.push(parse_percept(root)?);
         }
         Ok(Perception { percepts })

@@ -56,6 +56,15 @@ fn owned_tree_round_trips() {
 }
 
 #[test]
+fn adjacent_top_level_atoms_stay_apart() {
+    let items = Sexp::parse_message("a b(c)d \"e\"f").unwrap();
+    let mut out = String::new();
+    write_message(&mut out, &items);
+    assert_eq!(out, "a b(c)d\"e\"f");
+    assert_eq!(Sexp::parse_message(&out).unwrap(), items);
+}
+
+#[test]
 fn errors_say_what_and_where() {
     let cases: [(&str, usize, ErrorKind); 5] = [
         ("(say (bad)(syn)", 0, ErrorKind::Unclosed),

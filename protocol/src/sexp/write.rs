@@ -13,10 +13,17 @@ pub fn is_plain_atom(text: &str) -> bool {
             .all(|c| !c.is_whitespace() && c != '\0' && !matches!(c, '(' | ')' | '"'))
 }
 
-/// Writes top-level expressions back to back, as SimSpark does (no separator).
+/// Writes top-level expressions back to back, as SimSpark does (no separator), except that
+/// two bare atoms in a row need a space or they would read back as one.
 pub fn write_message(out: &mut String, items: &[Sexp]) {
     use std::fmt::Write as _;
+    let mut previous_was_atom = false;
     for item in items {
+        let is_atom = matches!(item, Sexp::Atom(_));
+        if previous_was_atom && is_atom {
+            out.push(' ');
+        }
+        previous_was_atom = is_atom;
         let _ = write!(out, "{item}");
     }
 }

@@ -6,7 +6,8 @@ use std::net::SocketAddr;
 
 use crate::config::Config;
 use crate::net::{Listeners, NetConfig};
-use crate::sim::{Physics, Sim, SimConfig, SimStats};
+use crate::sim::{Sim, SimConfig, SimStats};
+use crate::world::World;
 
 /// Why the server could not start.
 #[derive(Debug, thiserror::Error)]
@@ -42,10 +43,7 @@ pub fn startup_line(agent: SocketAddr, monitor: SocketAddr, config: &Config) -> 
 
 /// Runs the server on `world` until `(killsim)`. Prints the startup line on stdout once
 /// both ports are bound.
-pub fn run<W>(config: &Config, world: W) -> Result<SimStats, StartError>
-where
-    W: Physics + Send + 'static,
-{
+pub fn run(config: &Config, world: World) -> Result<SimStats, StartError> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(config.net_threads)
         .thread_name("spark-net")

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use spark_server::config::{Cli, CliCommand};
+use spark_server::world::{World, WorldConfig};
 
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
@@ -32,7 +33,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match spark_server::app::run(&config, spark_server::sim::default_world()) {
+    match spark_server::app::run(&config, World::new(WorldConfig::default())) {
         Ok(_) => ExitCode::SUCCESS,
         Err(e) => {
             tracing::error!("{e}");

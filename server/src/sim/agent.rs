@@ -10,6 +10,7 @@ use spark_rsg::PhysicsView;
 use tracing::{debug, warn};
 
 use crate::net::{ClientId, Delivery, Outbox};
+use crate::world::RobotId;
 
 /// Log lines about one client's input before the rest are suppressed, so a client sending
 /// garbage in a loop cannot flood the log.
@@ -17,7 +18,7 @@ pub const WARNING_LIMIT: u32 = 20;
 
 /// A connected agent.
 #[derive(Debug)]
-pub struct Agent<R> {
+pub struct Agent {
     /// Client id.
     pub id: ClientId,
     /// Remote address, for log lines.
@@ -25,7 +26,7 @@ pub struct Agent<R> {
     /// Send queue; `None` once the simulation closed the connection.
     pub outbox: Option<Outbox>,
     /// The robot, once built.
-    pub robot: Option<R>,
+    pub robot: Option<RobotId>,
     /// The model to build at the next apply phase.
     pub scene: Option<Arc<PhysicsView>>,
     /// Spawn slot of the robot (where it stood when built).
@@ -58,7 +59,7 @@ pub struct Agent<R> {
     pub closed: bool,
 }
 
-impl<R> Agent<R> {
+impl Agent {
     /// A new agent without a robot.
     pub fn new(id: ClientId, peer: SocketAddr, outbox: Outbox, ground_truth: bool) -> Self {
         let now = Instant::now();

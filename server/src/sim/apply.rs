@@ -3,7 +3,7 @@
 use spark_protocol::agent::{Command, Side};
 use tracing::{debug, warn};
 
-use super::{Physics, Sim};
+use super::Sim;
 
 /// Field half-length and half-width (§5.1): beam clamps x to the own half and y to the field.
 const HALF_LENGTH: f64 = 15.0;
@@ -31,7 +31,7 @@ pub fn beam_to_world(side: Option<Side>, x: f64, y: f64, rot: f64) -> (f64, f64,
     }
 }
 
-impl<W: Physics> Sim<W> {
+impl Sim {
     /// Phase 3 (see the module doc of `sim`).
     pub(super) fn apply(&mut self) {
         let closed: Vec<_> = self

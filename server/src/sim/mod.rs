@@ -18,12 +18,9 @@
 
 mod agent;
 mod apply;
-pub mod kinematic;
 mod models;
 mod pacing;
 pub mod percept;
-pub mod physics;
-mod rapier;
 pub mod teams;
 #[cfg(test)]
 mod tests;
@@ -38,11 +35,10 @@ use spark_protocol::trainer::TrainerCommand;
 use tracing::{debug, info, warn};
 
 pub use agent::{Agent, WARNING_LIMIT};
-pub use physics::{Physics, Sense};
-pub use rapier::default_world;
 
 use crate::config::Config;
 use crate::net::{ClientId, ClientKind, Event, Outbox};
+use crate::world::World;
 use models::Models;
 use pacing::Pacer;
 use percept::GsInfo;
@@ -96,11 +92,11 @@ pub struct SimStats {
 }
 
 /// The simulation: world, agents, time.
-pub struct Sim<W: Physics> {
+pub struct Sim {
     cfg: SimConfig,
-    world: W,
+    world: World,
     events: Receiver<Event>,
-    agents: BTreeMap<ClientId, Agent<W::Robot>>,
+    agents: BTreeMap<ClientId, Agent>,
     monitors: BTreeMap<ClientId, Monitor>,
     teams: teams::Teams,
     models: Models,
@@ -112,9 +108,9 @@ pub struct Sim<W: Physics> {
     stop: bool,
 }
 
-impl<W: Physics> Sim<W> {
+impl Sim {
     /// A simulation of `world` fed by `events`.
-    pub fn new(cfg: SimConfig, world: W, events: Receiver<Event>) -> Self {
+    pub fn new(cfg: SimConfig, world: World, events: Receiver<Event>) -> Self {
         Sim {
             cfg,
             world,
@@ -167,7 +163,7 @@ impl<W: Physics> Sim<W> {
     }
 
     /// The world (for tests).
-    pub fn world(&self) -> &W {
+    pub fn world(&self) -> &World {
         &self.world
     }
 

@@ -8,7 +8,7 @@ use nalgebra::{Isometry3, Vector3};
 use spark_protocol::PlayMode;
 use spark_protocol::agent::{GameState, Percept, Perception, Side};
 
-use super::physics::Sense;
+use crate::world::RobotSense;
 
 /// What GS says this cycle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,7 +27,12 @@ pub struct GsInfo {
 /// `(mypos X Y Z)(myorien DEG)(myquat W X Y Z)` right after GS (world frame, metres, 4
 /// decimals; `myorien` is the heading of the robot's forward axis, local +y, measured
 /// counter-clockwise from world +x, as SimSpark's `myorien`).
-pub fn build(time: f64, gs: GsInfo, ground_truth: Option<&Isometry3<f64>>, sense: Sense) -> Bytes {
+pub fn build(
+    time: f64,
+    gs: GsInfo,
+    ground_truth: Option<&Isometry3<f64>>,
+    sense: RobotSense,
+) -> Bytes {
     let mut out = String::with_capacity(1024);
     let head = Perception {
         percepts: vec![
@@ -77,7 +82,7 @@ mod tests {
             game_time: 0.0,
             play_mode: PlayMode::BeforeKickOff,
         };
-        let sense = Sense {
+        let sense = RobotSense {
             percepts: vec![],
             vision_slot: 0,
             torso: Isometry3::identity(),

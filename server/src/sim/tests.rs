@@ -1,4 +1,4 @@
-//! The loop against the kinematic world, without sockets.
+//! The loop on the real rapier world, fed through the event channel instead of sockets.
 
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -9,9 +9,9 @@ use std::time::Duration;
 use bytes::Bytes;
 use spark_protocol::agent::{Command, Perception};
 
-use super::kinematic::KinematicWorld;
 use super::{Sim, SimConfig};
 use crate::net::{ClientKind, Event, Outbox};
+use crate::world::{World, WorldConfig};
 
 fn config(simspark_lag: bool) -> SimConfig {
     SimConfig {
@@ -32,7 +32,7 @@ fn commands(text: &str) -> Vec<Command> {
 }
 
 struct Rig {
-    sim: Sim<KinematicWorld>,
+    sim: Sim,
     events: mpsc::Sender<Event>,
     inbox: tokio::sync::mpsc::Receiver<Bytes>,
 }
@@ -40,7 +40,7 @@ struct Rig {
 impl Rig {
     fn new(simspark_lag: bool) -> Rig {
         let (events, rx) = mpsc::channel();
-        let mut sim = Sim::new(config(simspark_lag), KinematicWorld::new(), rx);
+        let mut sim = Sim::new(config(simspark_lag), World::new(WorldConfig::default()), rx);
         sim.models.preload_naos();
         let (tx, inbox) = tokio::sync::mpsc::channel(16);
         let peer: SocketAddr = "127.0.0.1:1".parse().unwrap();
@@ -66,9 +66,14 @@ impl Rig {
 
     /// Runs cycles until a perception comes out.
     fn perception(&mut self) -> Perception {
+        Perception::parse(&self.raw()).unwrap()
+    }
+
+    /// Runs cycles until a perception comes out; its bytes.
+    fn raw(&mut self) -> Bytes {
         for _ in 0..3 {
             if let Ok(m) = self.inbox.try_recv() {
-                return Perception::parse(&m).unwrap();
+                return m;
             }
             assert!(self.sim.cycle());
         }
@@ -81,6 +86,8 @@ impl Rig {
     }
 }
 
+/// 2 rad/s for one 0.02 s cycle is 2.29°; the servo reaches the commanded speed within the
+/// cycle and stops within the next, so the real joint lands within a tenth of a degree or so.
 #[test]
 fn exact_and_lagged_timing() {
     for (lag, expect) in [(false, [2.29, 2.29, 2.29]), (true, [0.0, 2.29, 2.29])] {
@@ -93,7 +100,7 @@ fn exact_and_lagged_timing() {
             r.hj1_after("(syn)"),
         ];
         for (g, e) in got.iter().zip(expect) {
-            assert!((g - e).abs() < 0.01, "lag {lag}: {got:?}");
+            assert!((g - e).abs() < 0.15, "lag {lag}: {got:?}");
         }
     }
 }
@@ -108,5 +115,47 @@ fn gs_announces_once_and_second_scene_is_ignored() {
     let p = r.perception();
     assert_eq!(p.game_state().unwrap().unum, None);
     assert_eq!(p.hinge_joints().count(), 22);
-    assert_eq!(r.sim.world().robot_count(), 1);
+    assert_eq!(r.sim.world().robots().count(), 1);
+}
+
+#[test]
+fn perception_of_a_standing_robot() {
+    let mut r = Rig::new(false);
+    r.send("(scene rsg/agent/nao/nao.rsg)");
+    r.perception();
+    // The real robot rocks by up to 1 m/s² of ACC for its first half second on the ground.
+    for _ in 0..50 {
+        r.send("(syn)");
+        r.perception();
+    }
+    r.send("(syn)");
+    let p = r.perception();
+    assert_eq!(p.hinge_joints().count(), 22);
+    let acc = p.accelerometer().expect("ACC").value;
+    assert!(
+        (acc[2] - 9.81).abs() < 0.1 && acc[0].abs() < 0.1 && acc[1].abs() < 0.1,
+        "{acc:?}"
+    );
+    // Both feet carry the robot's weight (about 4.6 kg x 9.81 between them).
+    let feet: Vec<f64> = p.force_resistances().map(|f| f.force[2]).collect();
+    assert_eq!(feet.len(), 2, "FRP of both feet");
+    assert!((feet.iter().sum::<f64>() - 45.2).abs() < 2.0, "{feet:?}");
+}
+
+/// The same command stream gives the same bytes, cycle by cycle, on the real physics.
+#[test]
+fn same_stream_same_bytes() {
+    let run = || {
+        let mut r = Rig::new(true);
+        r.send("(scene rsg/agent/nao/nao.rsg)");
+        let mut out = vec![r.raw()];
+        r.send("(init (unum 2)(teamname T))(beam -3 1 30)(syn)");
+        for i in 0..60 {
+            out.push(r.raw());
+            let v = 3.0 * (0.2 * f64::from(i)).sin();
+            r.send(&format!("(he1 {v})(rle3 {v})(lle4 {})(rae1 {v})(syn)", -v));
+        }
+        out
+    };
+    assert_eq!(run(), run());
 }

@@ -5,8 +5,9 @@ use spark_protocol::agent::Side;
 use spark_protocol::trainer::{Target, Team, TrainerCommand};
 use tracing::{debug, info, warn};
 
-use super::{Physics, Sim};
+use super::Sim;
 use crate::net::ClientId;
+use crate::world::RobotId;
 
 fn side_of(team: Team) -> Option<Side> {
     match team {
@@ -27,7 +28,7 @@ fn matches(target: &Target, registration: Option<(Side, i64)>) -> bool {
     target.team.is_none_or(|t| side_of(t) == Some(side)) && target.unum.is_none_or(|u| u == unum)
 }
 
-impl<W: Physics> Sim<W> {
+impl Sim {
     /// Runs one trainer command (in the apply phase, before the agents' commands).
     pub(super) fn trainer(&mut self, monitor: ClientId, command: TrainerCommand) {
         match command {
@@ -117,7 +118,7 @@ impl<W: Physics> Sim<W> {
         }
     }
 
-    fn robot_of(&self, team: Team, unum: i64) -> Option<W::Robot> {
+    fn robot_of(&self, team: Team, unum: i64) -> Option<RobotId> {
         let side = side_of(team)?;
         self.agents
             .values()

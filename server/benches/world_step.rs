@@ -1,2 +1,80 @@
-//! Bare physics step rate (work in progress).
-fn main() {}
+//! Bare physics step rate of the world, in process: 1 and 22 Nao (type 0), idle (all joints
+//! commanded to 0) and moving (a sine velocity on every joint). Criterion's throughput line is
+//! in steps (cycles of 0.02 s) per second.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use spark_server::world::{RobotId, World, WorldConfig};
+
+fn setup(n: usize) -> (World, Vec<RobotId>, Vec<String>) {
+    let model = spark_rsg::load_robot(&spark_rsg::SearchPath::new(), spark_rsg::NAO, &[])
+        .expect("nao model");
+    let effectors = model
+        .joints
+        .iter()
+        .filter_map(|j| j.effector.clone())
+        .collect();
+    // SPARK_BENCH_ITERS / SPARK_BENCH_SUBSTEPS override the solver settings for experiments.
+    let env = |k: &str, d: usize| {
+        std::env::var(k)
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(d)
+    };
+    let defaults = WorldConfig::default();
+    let mut world = World::new(WorldConfig {
+        solver_iterations: env("SPARK_BENCH_ITERS", defaults.solver_iterations),
+        substeps: env("SPARK_BENCH_SUBSTEPS", defaults.substeps),
+        ..defaults
+    });
+    let ids = (0..n)
+        .map(|i| {
+            let (x, y) = ((i % 6) as f64 - 2.5, (i / 6) as f64 - 2.0);
+            world.spawn_robot(&model, x, y, 0.0).expect("spawn")
+        })
+        .collect();
+    (world, ids, effectors)
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("world_step");
+    g.throughput(Throughput::Elements(1));
+    g.sample_size(20);
+    g.measurement_time(std::time::Duration::from_secs(6));
+    let counts: Vec<usize> = match std::env::var("SPARK_BENCH_ROBOTS") {
+        Ok(v) => v.split(',').filter_map(|x| x.parse().ok()).collect(),
+        Err(_) => vec![1, 22],
+    };
+    for n in counts {
+        for moving in [false, true] {
+            let name = format!("{n}_robots_{}", if moving { "moving" } else { "idle" });
+            let (mut world, ids, effectors) = setup(n);
+            let mut cycle = 0u64;
+            g.bench_function(name, |b| {
+                b.iter(|| {
+                    if moving {
+                        let t = cycle as f64 * 0.02;
+                        for &id in &ids {
+                            for (k, e) in effectors.iter().enumerate() {
+                                let v = (t * 3.0 + k as f64).sin();
+                                let _ = world.set_hinge_velocity(id, e, v);
+                            }
+                        }
+                    }
+                    world.step();
+                    cycle += 1;
+                    // Keep the robots from wandering off for the whole run: re-seat now and then.
+                    if cycle % 500 == 0 {
+                        for &id in &ids {
+                            let p = world.torso_pose(id).translation.vector;
+                            world.place_standing(id, p.x, p.y, 0.0);
+                        }
+                    }
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

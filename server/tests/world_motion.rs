@@ -27,7 +27,10 @@ fn driven_legs_make_the_robot_fall() {
     // Hips flexed (lj3 > 0) 0.9 rad: the torso bends forward over the legs.
     let (z, tilt) = drive_both("le3", 1.5, 30);
     eprintln!("hips driven: torso z {z:.3}, tilt {tilt:.1}");
-    assert!(tilt > 45.0 && z < 0.36, "hips did not bend the robot: z {z}, tilt {tilt}");
+    assert!(
+        tilt > 45.0 && z < 0.36,
+        "hips did not bend the robot: z {z}, tilt {tilt}"
+    );
 }
 
 #[test]
@@ -43,7 +46,11 @@ fn one_cycle_head_command_shows_in_the_next_sense() {
     let held = hj(&w.sense(id).percepts, "hj1").unwrap();
     eprintln!("hj1 {before:.3} -> {after:.3} -> {held:.3}");
     // 2 rad/s for 0.02 s = 2.29 degrees.
-    assert!((after - before - 2.29).abs() < 0.3, "hj1 moved {}", after - before);
+    assert!(
+        (after - before - 2.29).abs() < 0.3,
+        "hj1 moved {}",
+        after - before
+    );
     assert!((held - after).abs() < 0.3);
 }
 
@@ -63,7 +70,10 @@ fn velocities_are_clamped_and_stops_hold() {
     eprintln!("hj2 max {max:.3} (stop 45)");
     let last = hj(&w.sense(id).percepts, "hj2").unwrap();
     assert!(max <= 45.5, "hj2 passed its stop: {max}");
-    assert!((last - 45.0).abs() < 0.1, "hj2 does not rest on its stop: {last}");
+    assert!(
+        (last - 45.0).abs() < 0.1,
+        "hj2 does not rest on its stop: {last}"
+    );
 }
 
 #[test]
@@ -119,41 +129,91 @@ fn squat_placement_puts_the_soles_on_the_ground() {
             w.step();
         }
         let p = w.torso_pose(id);
-        assert!(tilt_deg(&p) < 5.0 && (p.translation.vector.z - z).abs() < 0.01, "type {t} squat fell");
+        assert!(
+            tilt_deg(&p) < 5.0 && (p.translation.vector.z - z).abs() < 0.01,
+            "type {t} squat fell"
+        );
     }
 }
 
 #[test]
 fn joint_signs_match_simspark() {
     let (mut w, id) = world_with(0);
-    let dir = |w: &World, part: &str, local: Vector3<f64>| w.body_pose(id, part).unwrap().rotation * local;
+    let dir = |w: &World, part: &str, local: Vector3<f64>| {
+        w.body_pose(id, part).unwrap().rotation * local
+    };
     w.set_joint_angles(id, &[("hj2", 0.5)], true).unwrap();
-    assert!(dir(&w, "head", Vector3::y()).z > 0.3, "hj2 > 0 must look up");
-    w.set_joint_angles(id, &[("hj2", 0.0), ("rlj3", 0.5)], false).unwrap();
-    assert!(dir(&w, "rthigh", -Vector3::z()).y > 0.3, "lj3 > 0 must swing the thigh forward");
-    w.set_joint_angles(id, &[("rlj3", 0.0), ("raj1", 0.5), ("laj1", 0.5)], false).unwrap();
-    assert!(dir(&w, "rupperarm", Vector3::y()).z > 0.3, "aj1 > 0 must raise the arm");
-    assert!(dir(&w, "lupperarm", Vector3::y()).z > 0.3, "aj1 > 0 must raise the arm");
-    w.set_joint_angles(id, &[("raj1", 0.0), ("laj1", 0.0), ("rlj4", -0.5)], false).unwrap();
-    assert!(dir(&w, "rshank", -Vector3::z()).y < -0.3, "lj4 < 0 must swing the shank back");
+    assert!(
+        dir(&w, "head", Vector3::y()).z > 0.3,
+        "hj2 > 0 must look up"
+    );
+    w.set_joint_angles(id, &[("hj2", 0.0), ("rlj3", 0.5)], false)
+        .unwrap();
+    assert!(
+        dir(&w, "rthigh", -Vector3::z()).y > 0.3,
+        "lj3 > 0 must swing the thigh forward"
+    );
+    w.set_joint_angles(id, &[("rlj3", 0.0), ("raj1", 0.5), ("laj1", 0.5)], false)
+        .unwrap();
+    assert!(
+        dir(&w, "rupperarm", Vector3::y()).z > 0.3,
+        "aj1 > 0 must raise the arm"
+    );
+    assert!(
+        dir(&w, "lupperarm", Vector3::y()).z > 0.3,
+        "aj1 > 0 must raise the arm"
+    );
+    w.set_joint_angles(id, &[("raj1", 0.0), ("laj1", 0.0), ("rlj4", -0.5)], false)
+        .unwrap();
+    assert!(
+        dir(&w, "rshank", -Vector3::z()).y < -0.3,
+        "lj4 < 0 must swing the shank back"
+    );
 }
 
 #[test]
 fn bad_input_is_rejected() {
     let (mut w, id) = world_with(0);
-    assert!(matches!(w.set_hinge_velocity(id, "nope", 1.0), Err(WorldError::UnknownEffector(_))));
-    assert!(matches!(w.set_hinge_velocity(id, "he1", f64::NAN), Err(WorldError::NonFinite { .. })));
-    assert!(matches!(w.set_hinge_velocity(id, "he1", f64::INFINITY), Err(WorldError::NonFinite { .. })));
-    assert!(matches!(w.set_universal_velocity(id, "he1", [0.0, 0.0]), Err(WorldError::WrongJointKind { .. })));
-    assert!(matches!(w.set_joint_angles(id, &[("hj1", f64::NAN)], true), Err(WorldError::NonFinite { .. })));
-    assert!(matches!(w.set_joint_angles(id, &[("xx", 0.0)], true), Err(WorldError::UnknownJoint(_))));
+    assert!(matches!(
+        w.set_hinge_velocity(id, "nope", 1.0),
+        Err(WorldError::UnknownEffector(_))
+    ));
+    assert!(matches!(
+        w.set_hinge_velocity(id, "he1", f64::NAN),
+        Err(WorldError::NonFinite { .. })
+    ));
+    assert!(matches!(
+        w.set_hinge_velocity(id, "he1", f64::INFINITY),
+        Err(WorldError::NonFinite { .. })
+    ));
+    assert!(matches!(
+        w.set_universal_velocity(id, "he1", [0.0, 0.0]),
+        Err(WorldError::WrongJointKind { .. })
+    ));
+    assert!(matches!(
+        w.set_joint_angles(id, &[("hj1", f64::NAN)], true),
+        Err(WorldError::NonFinite { .. })
+    ));
+    assert!(matches!(
+        w.set_joint_angles(id, &[("xx", 0.0)], true),
+        Err(WorldError::UnknownJoint(_))
+    ));
     let ghost = spark_server::world::RobotId(999);
-    assert!(matches!(w.set_hinge_velocity(ghost, "he1", 1.0), Err(WorldError::UnknownRobot(_))));
+    assert!(matches!(
+        w.set_hinge_velocity(ghost, "he1", 1.0),
+        Err(WorldError::UnknownRobot(_))
+    ));
     w.place_standing(id, f64::NAN, 0.0, 0.0);
     w.move_torso(id, [0.0, f64::INFINITY, 0.0], 0.0);
     w.translate_torso(ghost, [0.0; 3]);
     assert!(w.sense(ghost).percepts.is_empty());
-    assert!(w.torso_pose(id).translation.vector.iter().all(|v| v.is_finite()));
+    assert!(
+        w.torso_pose(id)
+            .translation
+            .vector
+            .iter()
+            .all(|v| v.is_finite())
+    );
     w.remove_robot(id);
     w.remove_robot(id);
     assert_eq!(w.robots().count(), 0);
@@ -167,7 +227,11 @@ fn sine_run(n: usize) -> Vec<String> {
     let model = nao(4);
     let a = w.spawn_robot(&model, 0.0, 0.0, 0.0).unwrap();
     let b = w.spawn_robot(&nao(0), 0.3, 0.0, 180.0).unwrap();
-    let effectors: Vec<String> = model.joints.iter().filter_map(|j| j.effector.clone()).collect();
+    let effectors: Vec<String> = model
+        .joints
+        .iter()
+        .filter_map(|j| j.effector.clone())
+        .collect();
     let mut out = Vec::new();
     for i in 0..n {
         for (k, e) in effectors.iter().enumerate() {
@@ -204,7 +268,8 @@ fn robots_do_not_self_collide_but_collide_with_each_other() {
     assert!(d > 0.05, "robots overlap: {d}");
     // Arms folded into the torso do not explode the robot (no self-collision).
     let (mut w, id) = world_with(0);
-    w.set_joint_angles(id, &[("rlj3", 1.7), ("llj3", 1.7)], false).unwrap();
+    w.set_joint_angles(id, &[("rlj3", 1.7), ("llj3", 1.7)], false)
+        .unwrap();
     w.step();
     assert!(w.torso_pose(id).translation.vector.norm() < 1.0);
 }

@@ -18,8 +18,13 @@ fn every_type_stands_ten_seconds() {
             worst_dz = worst_dz.max((p.translation.vector.z - z0).abs());
             worst_tilt = worst_tilt.max(tilt_deg(&p));
         }
-        eprintln!("type {t}: start z {z0:.4}, max |dz| {worst_dz:.5} m, max tilt {worst_tilt:.3} deg");
-        assert!(worst_dz < 0.01, "type {t}: torso height drifted {worst_dz} m");
+        eprintln!(
+            "type {t}: start z {z0:.4}, max |dz| {worst_dz:.5} m, max tilt {worst_tilt:.3} deg"
+        );
+        assert!(
+            worst_dz < 0.01,
+            "type {t}: torso height drifted {worst_dz} m"
+        );
         assert!(worst_tilt < 5.0, "type {t}: tilted {worst_tilt} deg");
     }
 }
@@ -37,20 +42,27 @@ fn standing_robot_reads_gravity_and_its_weight() {
         let a = acc(&s.percepts).expect("ACC");
         assert!(a[0].abs() < 0.05 && a[1].abs() < 0.05, "ACC {a:?}");
         assert!((a[2] - 9.81).abs() < 0.05, "ACC {a:?}");
-        let feet: &[&str] = if t == 4 { &["rf", "lf", "rf1", "lf1"] } else { &["rf", "lf"] };
+        let feet: &[&str] = if t == 4 {
+            &["rf", "lf", "rf1", "lf1"]
+        } else {
+            &["rf", "lf"]
+        };
         let mut total = [0.0; 3];
         for f in ["rf", "lf"] {
             assert!(frp(&s.percepts, f).is_some(), "type {t}: no FRP {f}");
         }
         for f in feet {
             if let Some(v) = frp(&s.percepts, f) {
-                for k in 0..3 {
-                    total[k] += v[k];
+                for (t, x) in total.iter_mut().zip(v) {
+                    *t += x;
                 }
             }
         }
         eprintln!("type {t}: FRP total {total:?}, m g = {weight:.3}");
-        assert!((total[2] - weight).abs() < 0.02 * weight, "type {t}: FRP total {total:?} vs {weight}");
+        assert!(
+            (total[2] - weight).abs() < 0.02 * weight,
+            "type {t}: FRP total {total:?} vs {weight}"
+        );
     }
 }
 

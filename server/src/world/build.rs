@@ -142,7 +142,10 @@ pub(crate) fn build_robot(
             return bad(format!("joint {name} has bad body indices"));
         }
         if parent_joint[c].replace(j).is_some() {
-            return bad(format!("body {} is the child of two joints", model.bodies[c].name));
+            return bad(format!(
+                "body {} is the child of two joints",
+                model.bodies[c].name
+            ));
         }
     }
     let roots: Vec<usize> = (0..model.bodies.len())
@@ -218,29 +221,34 @@ pub(crate) fn build_robot(
         return bad("the joints do not connect every body to the torso".into());
     }
     let joints: Vec<JointInfo> = joints.into_iter().flatten().collect();
-    if let Some(link) = phys.multibody_joints.rigid_body_link(links[root].handle).copied()
+    if let Some(link) = phys
+        .multibody_joints
+        .rigid_body_link(links[root].handle)
+        .copied()
         && let Some(mb) = phys.multibody_joints.get_multibody_mut(link.multibody)
     {
         // rapier damps a free root by default; SimSpark has only the explicit drag.
-        for i in 0..mb.damping().len() {
-            mb.damping_mut()[i] = 0.0;
-        }
+        mb.damping_mut().fill(0.0);
     }
 
     // Perceptors in scene (pre-)order: node ids grow in file order with imports inline.
     let mut ordered: Vec<(spark_rsg::NodeId, SenseItem)> = Vec::new();
     let mut frps = Vec::new();
     for (j, joint) in model.joints.iter().enumerate() {
-        if joint.perceptor.is_some() && matches!(joint.kind, JointKind::Hinge | JointKind::Universal)
+        if joint.perceptor.is_some()
+            && matches!(joint.kind, JointKind::Hinge | JointKind::Universal)
         {
             ordered.push((joint.node, SenseItem::Joint(j)));
         }
     }
     for s in &model.sensors {
         let name = SmolStr::new(s.name.as_deref().unwrap_or(""));
-        let body = s
-            .body
-            .or_else(|| model.bodies.iter().position(|b| Some(&b.name) == s.part.as_ref()));
+        let body = s.body.or_else(|| {
+            model
+                .bodies
+                .iter()
+                .position(|b| Some(&b.name) == s.part.as_ref())
+        });
         let item = match (&s.kind, body) {
             (SensorKind::Gyro, Some(b)) => SenseItem::Gyro { name, link: b },
             (SensorKind::Accelerometer, Some(b)) => SenseItem::Acc { name, link: b },
@@ -322,7 +330,10 @@ fn inertia(m: f64, shape: &Shape) -> Option<Vector3<f64>> {
             m * (size.x * size.x + size.y * size.y) / 12.0,
         ),
         Shape::Sphere { radius: r } => Vector3::repeat(0.4 * m * r * r),
-        Shape::Capsule { radius: r, length: l } => {
+        Shape::Capsule {
+            radius: r,
+            length: l,
+        } => {
             let vc = std::f64::consts::PI * r * r * l;
             let vs = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
             let (mc, ms) = (m * vc / (vc + vs), m * vs / (vc + vs));
@@ -330,7 +341,10 @@ fn inertia(m: f64, shape: &Shape) -> Option<Vector3<f64>> {
                 + ms * (0.4 * r * r + 0.25 * l * l + 0.375 * l * r);
             Vector3::new(ixy, ixy, mc * 0.5 * r * r + ms * 0.4 * r * r)
         }
-        Shape::Cylinder { radius: r, length: l } => {
+        Shape::Cylinder {
+            radius: r,
+            length: l,
+        } => {
             let ixy = m * (3.0 * r * r + l * l) / 12.0;
             Vector3::new(ixy, ixy, 0.5 * m * r * r)
         }
@@ -417,7 +431,8 @@ fn add_joint(
         }
         JointKind::Fixed => {
             let (p, c) = (links[parent].handle, links[child].handle);
-            let frame = Isometry3::from_parts(Translation3::from(anchor), UnitQuaternion::identity());
+            let frame =
+                Isometry3::from_parts(Translation3::from(anchor), UnitQuaternion::identity());
             let f1 = pose_of(phys, p).inverse() * frame;
             let f2 = pose_of(phys, c).inverse() * frame;
             let g = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
@@ -452,8 +467,14 @@ fn revolute(
     let cp = pose_from_r(phys.bodies[child].position());
     let f1 = pp.inverse() * frame;
     let f2 = cp.inverse() * frame;
-    let lo = ax.low_stop_deg.map(f64::to_radians).unwrap_or(f64::NEG_INFINITY);
-    let hi = ax.high_stop_deg.map(f64::to_radians).unwrap_or(f64::INFINITY);
+    let lo = ax
+        .low_stop_deg
+        .map(f64::to_radians)
+        .unwrap_or(f64::NEG_INFINITY);
+    let hi = ax
+        .high_stop_deg
+        .map(f64::to_radians)
+        .unwrap_or(f64::INFINITY);
     let mut b = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
         .local_frame1(pose_to_r(&f1))
         .local_frame2(pose_to_r(&f2))
@@ -464,7 +485,11 @@ fn revolute(
     phys.multibody_joints
         .insert(parent, child, b.build(), true)
         .ok_or_else(|| WorldError::InvalidModel(format!("joint {name} closes a loop")))?;
-    let (lo, hi) = if lo <= hi { (lo, hi) } else { (f64::NEG_INFINITY, f64::INFINITY) };
+    let (lo, hi) = if lo <= hi {
+        (lo, hi)
+    } else {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    };
     Ok(Dof {
         child,
         parent,
@@ -498,7 +523,9 @@ impl Robot {
     pub(crate) fn lowest_point(&self, phys: &PhysicsWorld) -> f64 {
         let mut z = f64::INFINITY;
         for &h in &self.colliders {
-            let Some(c) = phys.colliders.get(h) else { continue };
+            let Some(c) = phys.colliders.get(h) else {
+                continue;
+            };
             let (Some(parent), Some(local)) = (c.parent(), c.position_wrt_parent()) else {
                 continue;
             };
@@ -537,5 +564,75 @@ impl Robot {
                 true,
             );
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inertia_of_uniform_solids() {
+        let b = inertia(
+            12.0,
+            &Shape::Box {
+                size: Vector3::new(1.0, 2.0, 3.0),
+            },
+        )
+        .unwrap();
+        assert!((b - Vector3::new(13.0, 10.0, 5.0)).norm() < 1e-12);
+        let s = inertia(2.5, &Shape::Sphere { radius: 2.0 }).unwrap();
+        assert!((s - Vector3::repeat(4.0)).norm() < 1e-12);
+        // A capsule without a cylinder is a sphere.
+        let c = inertia(
+            2.5,
+            &Shape::Capsule {
+                radius: 2.0,
+                length: 0.0,
+            },
+        )
+        .unwrap();
+        assert!((c - s).norm() < 1e-12);
+        // A long capsule is close to a cylinder of the same length.
+        let c = inertia(
+            1.0,
+            &Shape::Capsule {
+                radius: 0.001,
+                length: 1.0,
+            },
+        )
+        .unwrap();
+        assert!((c.x - 1.0 / 12.0).abs() < 1e-3);
+        assert!(inertia(1.0, &Shape::Sphere { radius: 0.0 }).is_none());
+    }
+
+    #[test]
+    fn axis_frame_puts_x_on_the_axis() {
+        for axis in [
+            Vector3::x(),
+            -Vector3::x(),
+            Vector3::new(-1.0, 0.0, 1.0).normalize(),
+        ] {
+            let f = axis_frame(Vector3::new(1.0, 2.0, 3.0), axis);
+            assert!((f.rotation * Vector3::x() - axis).norm() < 1e-9);
+            assert_eq!(f.translation.vector, Vector3::new(1.0, 2.0, 3.0));
+        }
+    }
+
+    #[test]
+    fn a_model_that_is_not_one_tree_is_rejected() {
+        let mut world = PhysicsWorld::new();
+        let empty = PhysicsView::default();
+        assert!(matches!(
+            build_robot(&mut world, &empty, 1, 1.0),
+            Err(WorldError::InvalidModel(_))
+        ));
+        let mut nao =
+            spark_rsg::load_robot(&spark_rsg::SearchPath::new(), spark_rsg::NAO, &[]).unwrap();
+        nao.joints.remove(0); // the neck: head and neck are cut off the torso
+        assert!(matches!(
+            build_robot(&mut world, &nao, 1, 1.0),
+            Err(WorldError::InvalidModel(_))
+        ));
     }
 }

@@ -142,9 +142,11 @@ pub(crate) fn accumulate_frp(phys: &PhysicsWorld, robot: &mut Robot, dt: f64) {
                     let t2 = dir1.cross(t1);
                     for sc in &m.data.solver_contacts {
                         let cid = sc.contact_indices()[0] as usize;
-                        let Some(pt) = m.points.get(cid) else { continue };
+                        let Some(pt) = m.points.get(cid) else {
+                            continue;
+                        };
                         let imp = pt.data.impulse as f64;
-                        if !(imp > 0.0) {
+                        if imp.is_nan() || imp <= 0.0 {
                             continue;
                         }
                         let ti = pt.data.tangent_impulse;
@@ -178,5 +180,31 @@ pub(crate) fn finish_frp(phys: &PhysicsWorld, robot: &mut Robot, substeps: usize
         frp.f_sum = Vector3::zeros();
         frp.p_sum = Vector3::zeros();
         frp.w_sum = 0.0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn robots_touch_the_ground_and_each_other_but_not_themselves() {
+        let ground = InteractionGroups::new(Group::GROUP_1, Group::ALL, InteractionTestMode::And);
+        let (a, b) = (robot_groups(1), robot_groups(2));
+        assert!(a.test(ground) && b.test(ground));
+        assert!(a.test(b));
+        assert!(!a.test(a));
+    }
+
+    #[test]
+    fn softness_matches_the_ode_spring() {
+        // k = ERP/(CFM dt), c = (1-ERP)/CFM for the mixed robot/field contact, per 0.58 kg.
+        let (erp, cfm, dt, m): (f64, f64, f64, f64) = (0.4, 1e-4, 0.02, 4.607 / 8.0);
+        let (k, c) = (erp / (cfm * dt), (1.0 - erp) / cfm);
+        let f = (k / m).sqrt() / (2.0 * std::f64::consts::PI);
+        let zeta = c / (2.0 * (k * m).sqrt());
+        let cfg = ContactConfig::default();
+        assert!((cfg.frequency - f).abs() < 1.0, "{f}");
+        assert!((cfg.damping_ratio - zeta).abs() < 0.1, "{zeta}");
     }
 }

@@ -41,3 +41,16 @@ pub(crate) fn pose_from_r(p: &Pose) -> Isometry3<f64> {
         rot_from_r(p.rotation),
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn poses_round_trip() {
+        let p = Isometry3::new(Vector3::new(0.5, -1.0, 0.385), Vector3::new(0.1, -0.2, 1.3));
+        let back = pose_from_r(&pose_to_r(&p));
+        assert!((back.translation.vector - p.translation.vector).norm() < 1e-6);
+        assert!(back.rotation.angle_to(&p.rotation) < 1e-6);
+    }
+}

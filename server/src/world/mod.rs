@@ -46,14 +46,17 @@ pub struct WorldConfig {
     /// Default 1: SimSpark itself takes one ODE `dWorldStep` of 0.02 s per cycle, and one
     /// multibody step at 0.02 s holds every Nao type standing (tilt well under 1°) because the
     /// articulated dynamics and the implicit servo damping are solved directly, as ODE's direct
-    /// solver does; contacts and joint stops are what the iterative part solves, and
-    /// [`WorldConfig::solver_iterations`] sub-iterations cover them. More substeps cost
-    /// linearly (the articulated dynamics dominate) and are there for experiments.
+    /// solver does; contacts and joint stops are what the iterative part solves (see
+    /// [`WorldConfig::solver_iterations`]). More substeps cost linearly (the articulated
+    /// dynamics dominate) and are there for experiments.
     pub substeps: usize,
     /// Simulated time per cycle, s (SimSpark: 0.02).
     pub dt: f64,
     /// rapier solver iterations per step (its internal TGS sub-iterations for contacts and joint
-    /// limits). Default 4, rapier's own default.
+    /// limits). Default 1: each iteration costs about as much as the articulated dynamics, and
+    /// one already holds every type standing (10 s: torso height within 1.1 mm, tilt < 0.5°);
+    /// 4 (rapier's default) gives 0.02 mm / 0.1° at a quarter of the speed
+    /// (measured: 1 Nao idle ~6,200 vs ~1,440 steps/s under load).
     pub solver_iterations: usize,
     /// Servo gain D, N·m·s/rad: the damping each joint DoF gets towards its commanded velocity
     /// while the torque `D·|v_cmd − q̇|` stays below the joint's max force.
@@ -74,7 +77,7 @@ impl Default for WorldConfig {
         WorldConfig {
             substeps: 1,
             dt: 0.02,
-            solver_iterations: 4,
+            solver_iterations: 1,
             servo_damping: 1.0e4,
             contact: ContactConfig::default(),
             range_guard: true,
@@ -203,7 +206,13 @@ impl World {
     /// Unknown ids and non-finite numbers are logged and ignored.
     pub fn place_standing(&mut self, id: RobotId, x: f64, y: f64, yaw_deg: f64) {
         if finite("place_standing", &[x, y, yaw_deg]).is_err() {
-            tracing::warn!(?id, x, y, yaw_deg, "place_standing with non-finite numbers ignored");
+            tracing::warn!(
+                ?id,
+                x,
+                y,
+                yaw_deg,
+                "place_standing with non-finite numbers ignored"
+            );
             return;
         }
         if let Some(robot) = self.robots.get_mut(&id) {
@@ -227,7 +236,12 @@ impl World {
     /// Trainer `(agent ... (move X Y Z ROT))`: torso to `pos`, upright, yaw `rot_deg`, zero velocities.
     pub fn move_torso(&mut self, id: RobotId, pos: [f64; 3], rot_deg: f64) {
         if finite("move_torso", &[pos[0], pos[1], pos[2], rot_deg]).is_err() {
-            tracing::warn!(?id, ?pos, rot_deg, "move_torso with non-finite numbers ignored");
+            tracing::warn!(
+                ?id,
+                ?pos,
+                rot_deg,
+                "move_torso with non-finite numbers ignored"
+            );
             return;
         }
         if let Some(robot) = self.robots.get_mut(&id) {
@@ -245,7 +259,10 @@ impl World {
     ) -> Result<(), WorldError> {
         finite(effector, &[rad_s])?;
         let guard = self.config.range_guard;
-        let robot = self.robots.get_mut(&id).ok_or(WorldError::UnknownRobot(id))?;
+        let robot = self
+            .robots
+            .get_mut(&id)
+            .ok_or(WorldError::UnknownRobot(id))?;
         motor::command_hinge(&self.phys, robot, effector, rad_s, guard)
     }
 
@@ -258,7 +275,10 @@ impl World {
     ) -> Result<(), WorldError> {
         finite(effector, &rad_s)?;
         let guard = self.config.range_guard;
-        let robot = self.robots.get_mut(&id).ok_or(WorldError::UnknownRobot(id))?;
+        let robot = self
+            .robots
+            .get_mut(&id)
+            .ok_or(WorldError::UnknownRobot(id))?;
         motor::command_universal(&self.phys, robot, effector, rad_s, guard)
     }
 
@@ -273,7 +293,10 @@ impl World {
         angles: &[(&str, f64)],
         standing: bool,
     ) -> Result<(), WorldError> {
-        let robot = self.robots.get_mut(&id).ok_or(WorldError::UnknownRobot(id))?;
+        let robot = self
+            .robots
+            .get_mut(&id)
+            .ok_or(WorldError::UnknownRobot(id))?;
         place::set_joint_angles(&mut self.phys, robot, angles, standing)
     }
 
@@ -293,7 +316,12 @@ impl World {
             }
         }
         for robot in self.robots.values_mut() {
-            robot.end_cycle(&self.phys, self.config.dt, self.config.substeps, self.config.acc_lag);
+            robot.end_cycle(
+                &self.phys,
+                self.config.dt,
+                self.config.substeps,
+                self.config.acc_lag,
+            );
         }
     }
 
@@ -350,7 +378,10 @@ impl World {
             Some(b) => b,
             None => {
                 let b = 1 + (self.next_id % 31);
-                tracing::warn!(bit = b, "more than 31 robots: sharing a collision group bit");
+                tracing::warn!(
+                    bit = b,
+                    "more than 31 robots: sharing a collision group bit"
+                );
                 b
             }
         }

@@ -66,7 +66,7 @@ fn command_dof(phys: &PhysicsWorld, robot: &mut Robot, d: usize, v: f64, guard: 
     let dof = &mut robot.dofs[d];
     if guard {
         let (q, _) = Robot::dof_state(phys, dof);
-        if !(q > dof.lo && q < dof.hi) {
+        if q.is_nan() || q <= dof.lo || q >= dof.hi {
             tracing::trace!(effector = eff, q, "range guard: command at a stop ignored");
             return;
         }
@@ -83,7 +83,9 @@ fn command_dof(phys: &PhysicsWorld, robot: &mut Robot, d: usize, v: f64, guard: 
 /// motor pushing into its stop does, and rapier's limit still catches anything stronger.
 pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64, h: f64) {
     for link in &robot.links {
-        let Some(rb) = phys.bodies.get_mut(link.handle) else { continue };
+        let Some(rb) = phys.bodies.get_mut(link.handle) else {
+            continue;
+        };
         rb.reset_forces(false);
         rb.reset_torques(false);
         let (lin, ang) = link.drag;
@@ -95,7 +97,11 @@ pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64, h: f6
         }
     }
     let root = robot.links[robot.root].handle;
-    let Some(mb_id) = phys.multibody_joints.rigid_body_link(root).map(|l| l.multibody) else {
+    let Some(mb_id) = phys
+        .multibody_joints
+        .rigid_body_link(root)
+        .map(|l| l.multibody)
+    else {
         return;
     };
     // (assembly id, damping) per DoF, computed before the multibody is borrowed mutably.

@@ -39,7 +39,10 @@ fn refresh(phys: &mut PhysicsWorld, robot: &mut Robot) {
         }
     }
     let root = robot.links[robot.root].handle;
-    if let Some(id) = phys.multibody_joints.rigid_body_link(root).map(|l| l.multibody)
+    if let Some(id) = phys
+        .multibody_joints
+        .rigid_body_link(root)
+        .map(|l| l.multibody)
         && let Some(mb) = phys.multibody_joints.get_multibody_mut(id)
     {
         mb.generalized_velocity_mut().fill(0.0);
@@ -93,7 +96,11 @@ pub(crate) fn set_joint_angles(
         targets.push((d, a.clamp(dof.lo, dof.hi)));
     }
     let root = robot.links[robot.root].handle;
-    let Some(id) = phys.multibody_joints.rigid_body_link(root).map(|l| l.multibody) else {
+    let Some(id) = phys
+        .multibody_joints
+        .rigid_body_link(root)
+        .map(|l| l.multibody)
+    else {
         return Ok(());
     };
     // Generalized displacement: target − current on each named DoF, 0 elsewhere.
@@ -101,10 +108,14 @@ pub(crate) fn set_joint_angles(
     for (d, target) in targets {
         let dof = &robot.dofs[d];
         let (q, _) = Robot::dof_state(phys, dof);
-        let Some(assembly) = phys.multibody_joints.rigid_body_link(dof.child).and_then(|l| {
-            let mb = phys.multibody_joints.get_multibody(l.multibody)?;
-            Some(mb.link(l.id)?.assembly_id())
-        }) else {
+        let Some(assembly) = phys
+            .multibody_joints
+            .rigid_body_link(dof.child)
+            .and_then(|l| {
+                let mb = phys.multibody_joints.get_multibody(l.multibody)?;
+                Some(mb.link(l.id)?.assembly_id())
+            })
+        else {
             continue;
         };
         disp.push((assembly, (target - q) as f32));
@@ -133,9 +144,10 @@ fn resolve(robot: &Robot, name: &str) -> Option<usize> {
         Some((b, "2")) => (b, 1),
         _ => (name, 0),
     };
-    let j = robot.joints.iter().find(|j| {
-        j.perceptor.as_deref() == Some(base) || j.effector.as_deref() == Some(base)
-    })?;
+    let j = robot
+        .joints
+        .iter()
+        .find(|j| j.perceptor.as_deref() == Some(base) || j.effector.as_deref() == Some(base))?;
     match j.kind {
         Kind::Fixed => None,
         Kind::Hinge if axis != 0 => None,

@@ -33,7 +33,9 @@ pub(crate) fn sense(phys: &PhysicsWorld, robot: &Robot) -> RobotSense {
             })),
             SenseItem::Joint(j) => {
                 let joint = &robot.joints[*j];
-                let Some(name) = joint.perceptor.clone() else { continue };
+                let Some(name) = joint.perceptor.clone() else {
+                    continue;
+                };
                 let angle = |k: usize| {
                     joint
                         .dofs

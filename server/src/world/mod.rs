@@ -24,6 +24,7 @@ mod contact;
 mod convert;
 mod motor;
 mod place;
+mod robot;
 mod sense;
 
 use std::collections::BTreeMap;

@@ -20,7 +20,10 @@ fn check_type(server: &Server, scene: &str, unum: u32, hinges: usize, side: Side
     let gs = after_init.game_state().expect("GS");
     assert_eq!(gs.unum, Some(i64::from(unum)));
     assert_eq!(gs.team, Some(side));
-    for _ in 0..25 {
+    // With one solver iteration (the world's default since 112834e) a placed robot rings for
+    // about a second: ACC swings by up to 3 m/s² sideways at under 1.5° of tilt. Standing
+    // percepts are checked once it has settled (1.5 s).
+    for _ in 0..75 {
         a.send("(syn)");
         let p = a.recv();
         assert_eq!(p.game_state().and_then(|g| g.unum), None);

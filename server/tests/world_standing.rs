@@ -2,6 +2,7 @@
 //! zero velocity, reads ACC ≈ (0, 0, 9.81) and carries its weight on both feet; percepts come in
 //! SimSpark's order.
 mod world_common;
+use spark_server::world::{World, WorldConfig};
 use world_common::*;
 
 #[test]
@@ -91,4 +92,59 @@ fn percepts_follow_simspark_pre_order() {
     let i = |n: &str| got.iter().position(|g| g == n).unwrap();
     assert!(i("rlj6") < i("FRP rf1") && i("FRP rf1") < i("rlj7") && i("rlj7") < i("llj1"));
     assert!(i("llj6") < i("FRP lf1") && i("FRP lf1") < i("llj7"));
+}
+
+/// The server's start-up sequence for a full scene: robot `k` is built at its spawn spot
+/// (0.8 k, -1), stepped once there, then `place_standing` at its init slot (-14.2, 9.2 - 1.2 k)
+/// facing +x and stepped once before the next one is built. Returns per robot the worst tilt
+/// (degrees) and the worst torso height change since its placement (m), over the start-up and
+/// `cycles` more cycles.
+fn scene_startup(types: &[u32], cycles: usize) -> Vec<(f64, f64)> {
+    let mut w = World::new(WorldConfig::default());
+    let mut robots = Vec::new();
+    let mut worst: Vec<(f64, f64)> = Vec::new();
+    let mut track = |w: &World, robots: &[(_, f64)], worst: &mut Vec<(f64, f64)>| {
+        for (&(r, z0), (tilt, dz)) in robots.iter().zip(worst.iter_mut()) {
+            let p = w.torso_pose(r);
+            *tilt = tilt.max(tilt_deg(&p));
+            *dz = dz.max((p.translation.vector.z - z0).abs());
+        }
+    };
+    for (k, &t) in types.iter().enumerate() {
+        let id = w
+            .spawn_robot(&nao(t), 0.8 * k as f64, -1.0, 0.0)
+            .expect("spawn");
+        w.step();
+        w.place_standing(id, -14.2, 9.2 - 1.2 * k as f64, -90.0);
+        robots.push((id, w.torso_pose(id).translation.vector.z));
+        worst.push((0.0, 0.0));
+        w.step();
+        track(&w, &robots, &mut worst);
+    }
+    for _ in 0..cycles {
+        w.step();
+        track(&w, &robots, &mut worst);
+    }
+    worst
+}
+
+/// A robot placed after it has been stepped somewhere else must stand as if it had been built
+/// in place. (The bug: its non-root colliders stayed behind for one step, and the ground
+/// contacts at the old spot tipped a type-4 robot by 7.6° in the server's start-up.)
+#[test]
+fn a_scene_built_in_any_order_stands() {
+    for types in [[0, 1, 2, 3, 4], [4, 3, 2, 1, 0]] {
+        let worst = scene_startup(&types, 50);
+        eprintln!("scene {types:?}: worst (tilt deg, |dz| m) per robot {worst:.4?}");
+        for (t, (tilt, dz)) in types.iter().zip(&worst) {
+            assert!(
+                *tilt < 0.5,
+                "scene {types:?}: type {t} tilted {tilt:.2} deg"
+            );
+            assert!(
+                *dz < 0.002,
+                "scene {types:?}: type {t} torso moved {dz:.4} m"
+            );
+        }
+    }
 }

@@ -47,7 +47,17 @@ fn refresh(phys: &mut PhysicsWorld, robot: &mut Robot) {
     {
         mb.generalized_velocity_mut().fill(0.0);
         mb.forward_kinematics(&phys.bodies, true);
-        mb.update_rigid_bodies(&mut phys.bodies, true);
+        // Not `update_rigid_bodies`: it writes the link poses without flagging a position
+        // change, so rapier would leave every non-root collider where it was until the end of
+        // the next step, and that step's contacts (foot on the ground at the old spot, metres
+        // away) would push the moved robot through lever arms of that length: the first-cycle
+        // tip of a robot placed after it had been stepped elsewhere. `set_position` flags the
+        // change, so the step starts by moving the colliders with their bodies.
+        for link in mb.links() {
+            if let Some(rb) = phys.bodies.get_mut(link.rigid_body_handle()) {
+                rb.set_position(*link.local_to_world(), true);
+            }
+        }
     }
     robot.reset_history();
 }

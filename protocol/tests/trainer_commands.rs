@@ -143,10 +143,9 @@ fn canonical() -> Vec<(&'static str, TrainerCommand)> {
         ("(getAck)", C::GetAck),
         ("(init)", C::Init),
         (
-            "(setJoints (team Left) (unum 1) (he1 30))",
+            "(teleport (team Left) (unum 1) (he1 30))",
             C::Unknown(
-                Sexp::parse_message("(setJoints (team Left) (unum 1) (he1 30))").unwrap()[0]
-                    .clone(),
+                Sexp::parse_message("(teleport (team Left) (unum 1) (he1 30))").unwrap()[0].clone(),
             ),
         ),
     ]

@@ -113,10 +113,20 @@ impl<'d, 'a> Expr<'d, 'a> {
         self.node().kind == Kind::Quoted
     }
 
-    /// The text of an atom or quoted string (without the quotes); `None` for a list.
+    /// The text of a bare atom; `None` for a list or a quoted string.
+    ///
+    /// Typed decoders read names, numbers and messages only from bare atoms: a quoted string
+    /// could hold spaces or parentheses that SimSpark's atoms cannot, and would not survive
+    /// being written back as an atom.
     pub fn atom(&self) -> Option<&'a str> {
         let node = self.node();
-        (node.kind != Kind::List).then(|| self.slice(node.offset, node.len))
+        (node.kind == Kind::Atom).then(|| self.slice(node.offset, node.len))
+    }
+
+    /// The raw contents of a double-quoted string (escapes kept); `None` otherwise.
+    pub fn string(&self) -> Option<&'a str> {
+        let node = self.node();
+        (node.kind == Kind::Quoted).then(|| self.slice(node.offset, node.len))
     }
 
     /// The items of a list; nothing for an atom.
@@ -137,7 +147,7 @@ impl<'d, 'a> Expr<'d, 'a> {
         }
     }
 
-    /// The first item of a list if it is an atom: the predicate's name.
+    /// The first item of a list if it is a bare atom: the predicate's name.
     pub fn head(&self) -> Option<&'a str> {
         self.items().next().and_then(|e| e.atom())
     }
@@ -246,11 +256,11 @@ impl Sexp {
         Sexp::Atom(text.into())
     }
 
-    /// The text of an atom or quoted string.
+    /// The text of a bare atom.
     pub fn as_atom(&self) -> Option<&str> {
         match self {
-            Sexp::Atom(s) | Sexp::Quoted(s) => Some(s),
-            Sexp::List(_) => None,
+            Sexp::Atom(s) => Some(s),
+            _ => None,
         }
     }
 

@@ -29,7 +29,8 @@ fn any_whitespace_and_quoted_strings() {
     assert_eq!(roots.len(), 2);
     let say = roots[0].args().next().unwrap();
     assert!(say.is_quoted());
-    assert_eq!(say.atom(), Some("a b\\\"c"));
+    assert_eq!(say.string(), Some("a b\\\"c"));
+    assert_eq!(say.atom(), None);
     assert_eq!(say.text(), "\"a b\\\"c\"");
     let x: Vec<_> = roots[1].items().map(|e| e.atom().unwrap()).collect();
     assert_eq!(x, ["x", "y"]);

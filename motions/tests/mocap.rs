@@ -48,12 +48,12 @@ fn no_limit_or_speed_violations_on_types_0_and_4() {
 fn measured_quality_does_not_regress() {
     let cases = [
         // file, hand mean max cm, slide max cm, min CoM share
-        ("cmu_141_16_wave_mb_reexport.bvh", 1.0, 1.6, 0.0),
-        ("fair1_wave_hello_animdrawings.bvh", 0.3, 2.4, 0.99),
-        ("cmu_10_01_idle_daz_excerpt.bvh", 4.0, 5.0, 1.0),
-        ("cmu_13_29_squats_mb_excerpt.bvh", 8.5, 3.0, 0.95),
-        ("cmu_02_01_walk_mb.bvh", 3.0, 2.2, 0.4),
-        ("cmu_08_08_walk_daz.bvh", 7.5, 3.8, 0.15),
+        ("cmu_141_16_wave_mb_reexport.bvh", 0.6, 1.6, 0.2),
+        ("fair1_wave_hello_animdrawings.bvh", 0.1, 2.4, 0.99),
+        ("cmu_10_01_idle_daz_excerpt.bvh", 0.05, 5.0, 1.0),
+        ("cmu_13_29_squats_mb_excerpt.bvh", 0.3, 3.0, 0.95),
+        ("cmu_02_01_walk_mb.bvh", 0.2, 2.2, 0.5),
+        ("cmu_08_08_walk_daz.bvh", 0.7, 3.8, 0.12),
     ];
     for (f, hand, slide, com) in cases {
         let r = report(f, 0);

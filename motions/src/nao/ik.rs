@@ -55,7 +55,7 @@ impl Default for IkSolver {
 const MAX_CHAIN: usize = 6;
 
 impl IkSolver {
-    /// Solves one chain in place; returns the final weighted squared error.
+    /// Solves one chain in place within the joint limits; returns the final weighted squared error.
     ///
     /// `chain` lists joint indices from the torso outwards (at most 6); every task body must lie on
     /// the chain (or be the torso).
@@ -67,6 +67,26 @@ impl IkSolver {
         chain: &[usize],
         points: &[PointTask],
         orient: Option<&OrientTask>,
+    ) -> f64 {
+        self.solve_within(model, torso, angles, chain, points, orient, None)
+    }
+
+    /// Like [`IkSolver::solve`], with each chain joint `j` also kept inside `bounds[j]` (radians,
+    /// indexed like `angles`; intersected with the joint limits).
+    ///
+    /// Retargeting passes the previous frame's angles ± the motor's speed limit × 0.02 s, so the
+    /// solve itself respects the speed limit: capping afterwards would move planted feet and leave
+    /// hands lagging behind targets the window could have tracked.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_within(
+        &self,
+        model: &NaoModel,
+        torso: &Isometry3<f64>,
+        angles: &mut [f64],
+        chain: &[usize],
+        points: &[PointTask],
+        orient: Option<&OrientTask>,
+        bounds: Option<&[(f64, f64)]>,
     ) -> f64 {
         let n = chain.len().min(MAX_CHAIN);
         let chain = &chain[..n];
@@ -128,10 +148,41 @@ impl IkSolver {
                 let j = &model.joints[k];
                 // Cap a single step so a far target does not flip the chain through a singularity.
                 let s = step[i].clamp(-0.5, 0.5);
-                angles[k] = (angles[k] + s).clamp(j.min, j.max);
+                let (lo, hi) = window(j, bounds.and_then(|b| b.get(k)));
+                angles[k] = (angles[k] + s).clamp(lo, hi);
             }
         }
         err
+    }
+}
+
+/// World position of a site on a chain (joints from the torso outwards) under `torso`.
+pub fn chain_site(
+    model: &NaoModel,
+    torso: &Isometry3<f64>,
+    angles: &[f64],
+    chain: &[usize],
+    site: Site,
+) -> Point3<f64> {
+    let mut acc = *torso;
+    for &k in chain {
+        acc *= hinge(&model.joints[k], angles[k]);
+        if model.joints[k].child == site.body {
+            return acc * site.rest;
+        }
+    }
+    if site.body == 0 {
+        *torso * site.rest
+    } else {
+        acc * site.rest
+    }
+}
+
+/// A joint's limits intersected with an optional window (an empty intersection keeps the limits).
+pub fn window(j: &super::NaoJoint, b: Option<&(f64, f64)>) -> (f64, f64) {
+    match b {
+        Some(&(lo, hi)) if lo.max(j.min) <= hi.min(j.max) => (lo.max(j.min), hi.min(j.max)),
+        _ => (j.min, j.max),
     }
 }
 

@@ -10,7 +10,7 @@ mod bvh_export;
 mod ik;
 
 pub use bvh_export::to_bvh;
-pub use ik::{IkSolver, OrientTask, PointTask};
+pub use ik::{IkSolver, OrientTask, PointTask, chain_site, window};
 
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use spark_rsg::SearchPath;

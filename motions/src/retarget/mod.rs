@@ -11,6 +11,7 @@
 //! torso is shifted until the centre of mass is over the support polygon. Last, each joint's step is
 //! capped at the motor speed limit.
 
+mod arms;
 pub mod map;
 mod solve;
 pub mod source;

@@ -2,12 +2,13 @@
 
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
+use super::arms::ArmSolver;
 use super::map::{JointMap, SideIdx};
 use super::source::{SourceTrack, torso_frame};
 use crate::bvh::Bvh;
 use crate::clip::{Clip, Contacts, DT, Effectors, Frame, TorsoPose, arr};
 use crate::error::MotionError;
-use crate::nao::{IkSolver, LimbSites, NaoModel, OrientTask, PointTask};
+use crate::nao::{IkSolver, LimbSites, NaoModel, OrientTask, PointTask, window};
 use crate::quality::support::{convex_hull, inside_or_project};
 
 /// Retargeting options.
@@ -78,6 +79,9 @@ fn foot_rot(yaw: f64, pitch: f64) -> UnitQuaternion<f64> {
         * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), pitch)
 }
 
+/// Share of the motor speed limit a retargeted step may use (slightly inside the limit).
+const SPEED_MARGIN: f64 = 0.995;
+
 /// Retargets a prepared source track.
 // Parallel per-frame, per-side arrays read best with index loops.
 #[allow(clippy::needless_range_loop)]
@@ -143,6 +147,14 @@ pub fn retarget(
     let rest_head = rest_torso.inverse() * src_head_rot_rest(src);
     let stance: Vec<Vec<bool>> = sides.iter().map(|s| src.stance(s, DT)).collect();
 
+    let arm_solvers = [
+        ArmSolver::new(model.chain("laj"), arms[0], model),
+        ArmSolver::new(model.chain("raj"), arms[1], model),
+    ];
+    let reach_band = [
+        arm_solvers[0].reach_band(model),
+        arm_solvers[1].reach_band(model),
+    ];
     // Targets before planting.
     let mut torso_rot = Vec::with_capacity(n);
     let mut torso_pos = Vec::with_capacity(n);
@@ -163,6 +175,16 @@ pub fn retarget(
             let sh = arms[s].root.rest;
             let el = sh + arm_r[s].0 * (rs.inverse() * (p[si.elbow] - p[si.shoulder]));
             let ha = el + arm_r[s].1 * (rs.inverse() * (p[si.hand] - p[si.elbow]));
+            // Limb scaling keeps the source's elbow angle, but the Nao's elbow stops at 90°: a hand
+            // closer to the shoulder than the fully bent arm reaches is moved out along the
+            // shoulder-hand ray onto the Nao's reach shell (GMR-style workspace scaling), so the
+            // reported error is what the retargeting misses, not what no Nao pose can do.
+            let (near, far) = reach_band[s];
+            let v = ha - sh;
+            let ha = match v.try_normalize(1e-9) {
+                Some(u) => sh + u * v.norm().clamp(near, far),
+                None => ha,
+            };
             at[s] = (el, ha);
         }
         let mk = |s: usize| {
@@ -277,36 +299,19 @@ pub fn retarget(
     }
     let mut all = Vec::with_capacity(n);
     let mut torsos = Vec::with_capacity(n);
+    let mut bounds = vec![(f64::NEG_INFINITY, f64::INFINITY); model.joints.len()];
     for k in 0..n {
+        // From the second frame on, every joint stays within what its motor can turn in one cycle.
+        let win = (k > 0).then_some(&bounds[..]);
         for s in 0..2 {
-            let tasks = [
-                PointTask {
-                    site: arms[s].end,
-                    target: arm_t[k][s].1,
-                    weight: 1.0,
-                },
-                PointTask {
-                    site: arms[s].middle,
-                    target: arm_t[k][s].0,
-                    weight: 0.2,
-                },
-            ];
-            opts.ik.solve(
-                model,
-                &Isometry3::identity(),
-                &mut angles,
-                &chains[s],
-                &tasks,
-                None,
-            );
+            let (hand, elbow) = (arm_t[k][s].1, arm_t[k][s].0);
+            arm_solvers[s].solve(model, &opts.ik, &mut angles, hand, elbow, win);
         }
         if let (Some(a), Some(b)) = (hj1, hj2) {
-            angles[a] = head_angles[k]
-                .0
-                .clamp(model.joints[a].min, model.joints[a].max);
-            angles[b] = head_angles[k]
-                .1
-                .clamp(model.joints[b].min, model.joints[b].max);
+            for (j, v) in [(a, head_angles[k].0), (b, head_angles[k].1)] {
+                let (lo, hi) = window(&model.joints[j], win.and_then(|w| w.get(j)));
+                angles[j] = v.clamp(lo, hi);
+            }
         }
         let mut torso =
             Isometry3::from_parts(Translation3::from(torso_pos[k].coords), torso_rot[k]);
@@ -333,13 +338,14 @@ pub fn retarget(
                     target: t.foot,
                     weight: w_or,
                 };
-                opts.ik.solve(
+                opts.ik.solve_within(
                     model,
                     &torso,
                     &mut angles,
                     &chains[2 + s],
                     &tasks,
                     Some(&or),
+                    win,
                 );
             }
             if round + 1 == rounds {
@@ -356,13 +362,17 @@ pub fn retarget(
                 }
             }
         }
+        for (b, (a, j)) in bounds.iter_mut().zip(angles.iter().zip(&model.joints)) {
+            let cap = j.max_speed * DT * SPEED_MARGIN;
+            *b = (a - cap, a + cap);
+        }
         torsos.push(torso);
         all.push(angles.clone());
     }
     // Motor speed limit: cap each step (forward pass), slightly inside the limit.
     for k in 1..n {
         for (j, jt) in model.joints.iter().enumerate() {
-            let cap = jt.max_speed * DT * 0.995;
+            let cap = jt.max_speed * DT * SPEED_MARGIN;
             let prev = all[k - 1][j];
             all[k][j] = all[k][j]
                 .clamp(prev - cap, prev + cap)

@@ -166,7 +166,7 @@ pub struct Motion {
 }
 
 /// Whether frame 0 is a synthetic rest/T-pose: the pose jumps between frames 0 and 1 by far more
-/// than between any later neighbours. `pos` are FK positions relative to the root.
+/// than between any later neighbours (5 × their 99th percentile, or 12 × their median). `pos` are FK positions relative to the root.
 pub fn first_frame_is_tpose(rel: &[Vec<Vector3<f64>>]) -> bool {
     if rel.len() < 4 {
         return false;
@@ -181,7 +181,10 @@ pub fn first_frame_is_tpose(rel: &[Vec<Vector3<f64>>]) -> bool {
     let mut later: Vec<f64> = rel.windows(2).skip(1).map(|w| step(&w[0], &w[1])).collect();
     later.sort_by(f64::total_cmp);
     let p99 = later[(later.len() * 99 / 100).min(later.len() - 1)];
-    first > 5.0 * p99.max(1e-9)
+    // The median guards against files whose later frames have a few glitches of their own (08_08:
+    // finger and eye joints jump by 18 cm at its 99th percentile, above a fifth of its T-pose jump).
+    let median = later[later.len() / 2];
+    first > 5.0 * p99.max(1e-9) || first > 12.0 * median.max(1e-9)
 }
 
 impl Motion {

@@ -43,7 +43,7 @@ pub fn integer(e: Expr<'_, '_>, what: &'static str) -> Result<i64, ParseError> {
     Ok(value as i64)
 }
 
-/// Reads an atom (bare or quoted).
+/// Reads a bare atom (a quoted string is refused: written back as an atom it would change).
 pub fn atom<'a>(e: Expr<'_, 'a>, what: &'static str) -> Result<&'a str, ParseError> {
     e.atom().ok_or_else(|| e.expected(what))
 }
@@ -84,6 +84,14 @@ pub fn numbers<const N: usize>(
     Ok(out)
 }
 
+/// The single argument of `list`, as in `(time 12.3)`.
+pub fn single<'d, 'a>(list: Expr<'d, 'a>, what: &'static str) -> Result<Expr<'d, 'a>, ParseError> {
+    let mut args = list.args();
+    let value = next(&mut args, list, what)?;
+    finish(&mut args, "end of list")?;
+    Ok(value)
+}
+
 /// The first sub-list of `list` whose head is `name`, as in `(init (unum 1)(teamname A))`.
 pub fn field<'d, 'a>(list: Expr<'d, 'a>, name: &str) -> Option<Expr<'d, 'a>> {
     list.args().find(|e| e.head() == Some(name))
@@ -97,12 +105,7 @@ pub fn field_value<'d, 'a>(
 ) -> Result<Option<Expr<'d, 'a>>, ParseError> {
     match field(list, name) {
         None => Ok(None),
-        Some(sub) => {
-            let mut args = sub.args();
-            let value = next(&mut args, sub, what)?;
-            finish(&mut args, "end of list")?;
-            Ok(Some(value))
-        }
+        Some(sub) => single(sub, what).map(Some),
     }
 }
 

@@ -38,36 +38,11 @@ const EXACT_POW10: [f64; 23] = [
 /// and agents write) take a fast exact path: the digits as an integer divided by a power of ten,
 /// both exact in an `f64`, gives the correctly rounded quotient (Clinger's fast path).
 pub fn parse_f64(text: &str) -> Option<f64> {
-    let bytes = text.as_bytes();
-    let (negative, unsigned) = match bytes {
-        [b'-', rest @ ..] => (true, rest),
-        [b'+', rest @ ..] => (false, rest),
-        _ => (false, bytes),
-    };
-    // One pass over `digits[.digits]`; anything else (an exponent, say) takes the slow path.
-    let mut mantissa: u64 = 0;
-    let mut digits = 0u32;
-    let mut fraction_digits = 0u32;
-    let mut seen_dot = false;
-    for &b in unsigned {
-        match b {
-            b'0'..=b'9' => {
-                mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
-                digits += 1;
-                fraction_digits += u32::from(seen_dot);
-            }
-            b'.' if !seen_dot => seen_dot = true,
-            _ => return parse_f64_slow(text),
-        }
+    match parse_decimal_prefix(text.as_bytes()) {
+        Some((value, len)) if len == text.len() => Some(value),
+        // An exponent, many digits or garbage: the full grammar decides.
+        _ => parse_f64_slow(text),
     }
-    if digits == 0 {
-        return None;
-    }
-    if digits > 15 || fraction_digits as usize >= EXACT_POW10.len() {
-        return parse_f64_slow(text);
-    }
-    let value = mantissa as f64 / EXACT_POW10[fraction_digits as usize];
-    Some(if negative { -value } else { value })
 }
 
 /// Reads a plain decimal (`[+-]digits[.digits]`, at most 15 significant digits) at the start

@@ -8,6 +8,7 @@ mod canonical;
 mod command;
 mod perception;
 mod vision;
+mod write;
 
 pub use command::Command;
 pub use perception::{

@@ -1,8 +1,13 @@
 //! Bare physics step rate of the world, in process: 1 and 22 Nao (type 0), idle (all joints
 //! commanded to 0) and moving (a sine velocity on every joint). Criterion's throughput line is
 //! in steps (cycles of 0.02 s) per second.
+//!
+//! `SPARK_PROFILE=N[,STEPS]` skips criterion and runs STEPS (default 100) moving steps of N
+//! robots after 50 warm-up steps, in [`measured_steps`], for
+//! `valgrind --tool=callgrind --toggle-collect='*measured_steps*'` (instruction counts per step
+//! are reproducible on a loaded machine, wall-clock rates are not).
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group};
 use spark_server::world::{RobotId, World, WorldConfig};
 
 fn setup(n: usize) -> (World, Vec<RobotId>, Vec<String>) {
@@ -35,6 +40,44 @@ fn setup(n: usize) -> (World, Vec<RobotId>, Vec<String>) {
     (world, ids, effectors)
 }
 
+/// One cycle's commands: a sine velocity on every joint of every robot.
+fn drive(world: &mut World, ids: &[RobotId], effectors: &[String], cycle: u64) {
+    let t = cycle as f64 * 0.02;
+    for &id in ids {
+        for (k, e) in effectors.iter().enumerate() {
+            let v = (t * 3.0 + k as f64).sin();
+            let _ = world.set_hinge_velocity(id, e, v);
+        }
+    }
+}
+
+/// The profiled loop (kept out of line so callgrind can toggle on it).
+#[inline(never)]
+fn measured_steps(world: &mut World, ids: &[RobotId], effectors: &[String], from: u64, n: u64) {
+    for cycle in from..from + n {
+        drive(world, ids, effectors, cycle);
+        world.step();
+    }
+}
+
+fn profile(spec: &str) {
+    let mut it = spec.split(',').map(|x| x.trim().parse::<u64>().ok());
+    let n = it.next().flatten().unwrap_or(1) as usize;
+    let steps = it.next().flatten().unwrap_or(100);
+    let (mut world, ids, effectors) = setup(n);
+    for cycle in 0..50 {
+        drive(&mut world, &ids, &effectors, cycle);
+        world.step();
+    }
+    let t0 = std::time::Instant::now();
+    measured_steps(&mut world, &ids, &effectors, 50, steps);
+    let secs = t0.elapsed().as_secs_f64();
+    eprintln!(
+        "{n} robots: {steps} moving steps in {secs:.3} s ({:.0} steps/s)",
+        steps as f64 / secs
+    );
+}
+
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("world_step");
     g.throughput(Throughput::Elements(1));
@@ -52,13 +95,7 @@ fn bench(c: &mut Criterion) {
             g.bench_function(name, |b| {
                 b.iter(|| {
                     if moving {
-                        let t = cycle as f64 * 0.02;
-                        for &id in &ids {
-                            for (k, e) in effectors.iter().enumerate() {
-                                let v = (t * 3.0 + k as f64).sin();
-                                let _ = world.set_hinge_velocity(id, e, v);
-                            }
-                        }
+                        drive(&mut world, &ids, &effectors, cycle);
                     }
                     world.step();
                     cycle += 1;
@@ -77,4 +114,12 @@ fn bench(c: &mut Criterion) {
 }
 
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+fn main() {
+    if let Ok(spec) = std::env::var("SPARK_PROFILE") {
+        profile(&spec);
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -103,7 +103,7 @@ fn scene_startup(types: &[u32], cycles: usize) -> Vec<(f64, f64)> {
     let mut w = World::new(WorldConfig::default());
     let mut robots = Vec::new();
     let mut worst: Vec<(f64, f64)> = Vec::new();
-    let mut track = |w: &World, robots: &[(_, f64)], worst: &mut Vec<(f64, f64)>| {
+    let track = |w: &World, robots: &[(_, f64)], worst: &mut [(f64, f64)]| {
         for (&(r, z0), (tilt, dz)) in robots.iter().zip(worst.iter_mut()) {
             let p = w.torso_pose(r);
             *tilt = tilt.max(tilt_deg(&p));

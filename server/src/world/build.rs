@@ -118,6 +118,8 @@ pub(crate) struct Robot {
     /// Accelerometer value of the last cycle and of the one before (torso frame).
     pub(crate) acc: [f64; 3],
     pub(crate) acc_prev: [f64; 3],
+    /// Per-DoF (assembly id, damping) of the current substep; reused by the motor update.
+    pub(crate) damping_scratch: Vec<(Option<usize>, f64)>,
 }
 
 /// Builds the robot with its torso at the origin in the model's orientation. The caller places it.
@@ -301,6 +303,7 @@ pub(crate) fn build_robot(
         prev_linvel: Vector3::zeros(),
         acc: [0.0, 0.0, -super::GRAVITY_Z],
         acc_prev: [0.0, 0.0, -super::GRAVITY_Z],
+        damping_scratch: Vec::new(),
     })
 }
 

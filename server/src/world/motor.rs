@@ -26,8 +26,8 @@ pub(crate) fn command_hinge(
     rad_s: f64,
     guard: bool,
 ) -> Result<(), WorldError> {
-    let dofs = joint_dofs(robot, effector, Kind::Hinge)?;
-    command_dof(phys, robot, dofs[0], rad_s, guard, effector);
+    let (d, _) = joint_dofs(robot, effector, Kind::Hinge)?;
+    command_dof(phys, robot, d, rad_s, guard, effector);
     Ok(())
 }
 
@@ -39,15 +39,21 @@ pub(crate) fn command_universal(
     rad_s: [f64; 2],
     guard: bool,
 ) -> Result<(), WorldError> {
-    let dofs = joint_dofs(robot, effector, Kind::Universal)?;
-    for (k, v) in rad_s.into_iter().enumerate() {
-        command_dof(phys, robot, dofs[k], v, guard, effector);
+    let (d1, d2) = joint_dofs(robot, effector, Kind::Universal)?;
+    command_dof(phys, robot, d1, rad_s[0], guard, effector);
+    if let Some(d2) = d2 {
+        command_dof(phys, robot, d2, rad_s[1], guard, effector);
     }
     Ok(())
 }
 
-/// The DoF indices of the joint driven by `effector`, checking its kind.
-fn joint_dofs(robot: &Robot, effector: &str, kind: Kind) -> Result<Vec<usize>, WorldError> {
+/// The DoF indices (axis 1, axis 2) of the joint driven by `effector`, checking its kind.
+/// By value, not a `Vec`: agents send one command per joint every cycle.
+fn joint_dofs(
+    robot: &Robot,
+    effector: &str,
+    kind: Kind,
+) -> Result<(usize, Option<usize>), WorldError> {
     let j = robot
         .joints
         .iter()
@@ -59,7 +65,14 @@ fn joint_dofs(robot: &Robot, effector: &str, kind: Kind) -> Result<Vec<usize>, W
             kind: j.kind.name(),
         });
     }
-    Ok(j.dofs.clone())
+    match j.dofs.as_slice() {
+        [d] => Ok((*d, None)),
+        [d1, d2] => Ok((*d1, Some(*d2))),
+        _ => Err(WorldError::WrongJointKind {
+            effector: effector.to_string(),
+            kind: j.kind.name(),
+        }),
+    }
 }
 
 fn command_dof(phys: &PhysicsWorld, robot: &mut Robot, d: usize, v: f64, guard: bool, eff: &str) {
@@ -104,8 +117,10 @@ pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64, h: f6
     else {
         return;
     };
-    // (assembly id, damping) per DoF, computed before the multibody is borrowed mutably.
-    let mut damping = Vec::with_capacity(robot.dofs.len());
+    // (assembly id, damping) per DoF, computed before the multibody is borrowed mutably, in a
+    // buffer the robot keeps (no allocation per robot and substep).
+    let damping = &mut robot.damping_scratch;
+    damping.clear();
     for dof in &robot.dofs {
         let (q, qd) = Robot::dof_state(phys, dof);
         let v_target = dof.v_cmd.clamp((dof.lo - q) / h, (dof.hi - q) / h);
@@ -133,7 +148,7 @@ pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64, h: f6
     }
     if let Some(mb) = phys.multibody_joints.get_multibody_mut(mb_id) {
         let dv = mb.damping_mut();
-        for (assembly, d) in damping {
+        for &(assembly, d) in damping.iter() {
             if let Some(a) = assembly
                 && a < dv.len()
             {

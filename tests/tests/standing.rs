@@ -39,10 +39,9 @@ fn team(server: &Server, scenes: &[String]) -> Vec<Client> {
 #[test]
 fn every_type_stands_for_ten_seconds() {
     let server = Server::start(&["--train", "--ground-truth"]);
-    // Type 4 first: built fifth and inited one cycle after its build, the world tips it
-    // 7.6° in the first cycle (a world issue, filed in server/DESIGN.md under Requests).
+    // In type order: each robot is stepped once where it was built before init moves it,
+    // which once left its colliders behind and tipped it (fixed in the world's placement).
     let scenes: Vec<String> = (0..5)
-        .rev()
         .map(|t| format!("rsg/agent/nao/nao_hetero.rsg {t}"))
         .collect();
     let mut clients = team(&server, &scenes);

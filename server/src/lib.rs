@@ -2,9 +2,9 @@
 //!
 //! The crate is split along the seam in `DESIGN.md`: [`world`] is the physics (no I/O).
 
-pub mod world;
 pub mod app;
 pub mod bench;
 pub mod config;
 pub mod net;
 pub mod sim;
+pub mod world;

@@ -12,6 +12,7 @@
 //! capped at the motor speed limit.
 
 mod arms;
+mod legs;
 pub mod map;
 mod solve;
 pub mod source;

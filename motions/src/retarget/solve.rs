@@ -3,13 +3,13 @@
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use super::arms::ArmSolver;
+use super::legs::{LegSolver, LegTargets, ankle_clearance, sole_offsets};
 use super::map::{JointMap, SideIdx};
 use super::source::{SourceTrack, torso_frame};
 use crate::bvh::Bvh;
 use crate::clip::{Clip, Contacts, DT, Effectors, Frame, TorsoPose, arr};
 use crate::error::MotionError;
-use crate::nao::{IkSolver, LimbSites, NaoModel, OrientTask, PointTask, window};
-use crate::quality::support::{convex_hull, inside_or_project};
+use crate::nao::{IkSolver, LimbSites, NaoModel, window};
 
 /// Retargeting options.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,12 +54,6 @@ pub fn retarget_bvh(
     tracing::debug!(convention = %map.convention, "joint map");
     let track = SourceTrack::build(bvh, &map, DT)?;
     retarget(&track, model, opts)
-}
-
-struct LegTargets {
-    knee: Point3<f64>,
-    ankle: Point3<f64>,
-    foot: UnitQuaternion<f64>,
 }
 
 fn dist(a: &Point3<f64>, b: &Point3<f64>) -> f64 {
@@ -262,6 +256,17 @@ pub fn retarget(
             k = e;
         }
     }
+    // Swing feet above the ground: the source's foot may pass lower than the Nao's sole allows at
+    // the Nao's proportions and foot pitch (measured: walks went 5-6 cm into the floor).
+    let soles = [
+        sole_offsets(model, &legs[0], false),
+        sole_offsets(model, &legs[1], true),
+    ];
+    for frame in leg_t.iter_mut() {
+        for (t, o) in frame.iter_mut().zip(&soles) {
+            t.ankle.z = t.ankle.z.max(ankle_clearance(o, &t.foot));
+        }
+    }
     // Lower the torso where a leg would have to stretch beyond 97 % of its length.
     let mut drop: Vec<f64> = (0..n)
         .map(|k| {
@@ -299,6 +304,14 @@ pub fn retarget(
     }
     let mut all = Vec::with_capacity(n);
     let mut torsos = Vec::with_capacity(n);
+    let leg_solver = LegSolver {
+        model,
+        ik: &opts.ik,
+        chains: [chains[2].clone(), chains[3].clone()],
+        sites: legs,
+        balance: opts.balance,
+        margin: opts.support_margin,
+    };
     let mut bounds = vec![(f64::NEG_INFINITY, f64::INFINITY); model.joints.len()];
     for k in 0..n {
         // From the second frame on, every joint stays within what its motor can turn in one cycle.
@@ -315,53 +328,13 @@ pub fn retarget(
         }
         let mut torso =
             Isometry3::from_parts(Translation3::from(torso_pos[k].coords), torso_rot[k]);
-        let both = stance[0][k] && stance[1][k];
-        let rounds = if opts.balance && both { 5 } else { 1 };
-        for round in 0..rounds {
-            for s in 0..2 {
-                let t = &leg_t[k][s];
-                let w_or = if stance[s][k] { 0.05 } else { 0.01 };
-                let tasks = [
-                    PointTask {
-                        site: legs[s].end,
-                        target: t.ankle,
-                        weight: 1.0,
-                    },
-                    PointTask {
-                        site: legs[s].middle,
-                        target: t.knee + (torso.translation.vector - torso_pos[k].coords),
-                        weight: 0.02,
-                    },
-                ];
-                let or = OrientTask {
-                    body: model.foot(s == 1),
-                    target: t.foot,
-                    weight: w_or,
-                };
-                opts.ik.solve_within(
-                    model,
-                    &torso,
-                    &mut angles,
-                    &chains[2 + s],
-                    &tasks,
-                    Some(&or),
-                    win,
-                );
-            }
-            if round + 1 == rounds {
-                break;
-            }
-            let d = model.deltas(&torso, &angles);
-            let com = model.com(&d);
-            let hull = convex_hull(&model.sole_corners(&d));
-            match inside_or_project(&hull, [com.x, com.y], opts.support_margin) {
-                None => break,
-                Some(p) => {
-                    torso.translation.vector.x += p[0] - com.x;
-                    torso.translation.vector.y += p[1] - com.y;
-                }
-            }
-        }
+        leg_solver.solve(
+            &mut angles,
+            &mut torso,
+            &leg_t[k],
+            [stance[0][k], stance[1][k]],
+            win,
+        );
         for (b, (a, j)) in bounds.iter_mut().zip(angles.iter().zip(&model.joints)) {
             let cap = j.max_speed * DT * SPEED_MARGIN;
             *b = (a - cap, a + cap);

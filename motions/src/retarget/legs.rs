@@ -1,0 +1,158 @@
+//! Leg solving with the stance feet as hard constraints, balancing through the torso, and swing
+//! feet kept above the ground.
+//!
+//! Measured before: idle slid 4.8 cm although both feet stand all clip long. The source turns its
+//! torso further than the Nao's one-sided hip yaw-pitch hinges (`lj1`, 0…−90° or 0…+90° per side) let
+//! the legs follow, so the leg IK ended with a planted foot dragged along. A foot that stands is a
+//! constraint, the torso target only a wish: after the legs are solved, the whole robot is moved
+//! rigidly so the stance foot sits exactly where it was planted (both feet standing: halfway for
+//! each, then the legs are solved again), and the centre of mass is balanced by shifting the torso,
+//! never the feet.
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+
+use crate::nao::{IkSolver, LimbSites, NaoModel, OrientTask, PointTask};
+use crate::quality::support::{convex_hull, inside_or_project};
+
+/// Targets of one leg in one frame (world).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct LegTargets {
+    /// Knee.
+    pub knee: Point3<f64>,
+    /// Ankle (lj6 anchor).
+    pub ankle: Point3<f64>,
+    /// Foot delta rotation.
+    pub foot: UnitQuaternion<f64>,
+}
+
+/// Stance foot error (m) under which no rigid correction is made.
+const PLANT_TOLERANCE: f64 = 5e-4;
+/// Solve / correct rounds per frame.
+const ROUNDS: usize = 6;
+
+/// The legs of one model.
+pub(super) struct LegSolver<'a> {
+    /// Model.
+    pub model: &'a NaoModel,
+    /// IK settings.
+    pub ik: &'a IkSolver,
+    /// Leg chains (left, right), hip outwards, without toes.
+    pub chains: [Vec<usize>; 2],
+    /// Leg sites (left, right).
+    pub sites: [LimbSites; 2],
+    /// Keep the centre of mass over the support polygon where both feet stand.
+    pub balance: bool,
+    /// Inner margin of the support polygon (m).
+    pub margin: f64,
+}
+
+impl LegSolver<'_> {
+    /// Solves both legs for one frame, moving `torso` (starting at its target) as the stance feet and
+    /// balance require. The last step is always a leg solve, so the legs match the final torso.
+    pub(super) fn solve(
+        &self,
+        angles: &mut [f64],
+        torso: &mut Isometry3<f64>,
+        t: &[LegTargets; 2],
+        stance: [bool; 2],
+        win: Option<&[(f64, f64)]>,
+    ) {
+        let m = self.model;
+        let torso0 = torso.translation.vector;
+        let feet = [m.foot(false), m.foot(true)];
+        let plant: [Isometry3<f64>; 2] = [0, 1].map(|s| foot_delta(&self.sites[s], &t[s]));
+        for round in 0..ROUNDS {
+            for s in 0..2 {
+                let tasks = [
+                    PointTask {
+                        site: self.sites[s].end,
+                        target: t[s].ankle,
+                        weight: 1.0,
+                    },
+                    PointTask {
+                        site: self.sites[s].middle,
+                        target: t[s].knee + (torso.translation.vector - torso0),
+                        weight: 0.02,
+                    },
+                ];
+                let or = OrientTask {
+                    body: feet[s],
+                    target: t[s].foot,
+                    weight: if stance[s] { 0.05 } else { 0.01 },
+                };
+                self.ik
+                    .solve_within(m, torso, angles, &self.chains[s], &tasks, Some(&or), win);
+            }
+            if round + 1 == ROUNDS {
+                break;
+            }
+            let d = m.deltas(torso, angles);
+            // Rigid corrections that would put each stance foot exactly on its plant.
+            let fix: Vec<Isometry3<f64>> = (0..2)
+                .filter(|&s| stance[s])
+                .filter(|&s| (m.site(&d, self.sites[s].end) - t[s].ankle).norm() > PLANT_TOLERANCE)
+                .map(|s| plant[s] * d[feet[s]].inverse())
+                .collect();
+            let both = stance[0] && stance[1];
+            let mut moved = false;
+            if let Some(c) = match fix.as_slice() {
+                [c] if !both => Some(*c),
+                // One foot standing well and one not: meet halfway, the next solve closes the gap.
+                [c] => Some(halfway(&Isometry3::identity(), c)),
+                [a, b] => Some(halfway(a, b)),
+                _ => None,
+            } {
+                *torso = c * *torso;
+                moved = true;
+            }
+            if self.balance && both {
+                let d = m.deltas(torso, angles);
+                let com = m.com(&d);
+                let hull = convex_hull(&m.sole_corners(&d));
+                if let Some(p) = inside_or_project(&hull, [com.x, com.y], self.margin) {
+                    torso.translation.vector.x += p[0] - com.x;
+                    torso.translation.vector.y += p[1] - com.y;
+                    moved = true;
+                }
+            }
+            if !moved {
+                break;
+            }
+        }
+    }
+}
+
+/// The foot body delta that puts the ankle site at the target with the target rotation.
+fn foot_delta(leg: &LimbSites, t: &LegTargets) -> Isometry3<f64> {
+    let at = t.foot * leg.end.rest;
+    Isometry3::from_parts(Translation3::from(t.ankle - at), t.foot)
+}
+
+/// The rigid motion halfway between two.
+fn halfway(a: &Isometry3<f64>, b: &Isometry3<f64>) -> Isometry3<f64> {
+    let r = a
+        .rotation
+        .try_slerp(&b.rotation, 0.5, 1e-9)
+        .unwrap_or(a.rotation);
+    let p = (a.translation.vector + b.translation.vector) * 0.5;
+    Isometry3::from_parts(Translation3::from(p), r)
+}
+
+/// Sole corners of one foot relative to its ankle site at rest: with a foot rotation `q` the lowest
+/// corner lies `min (q·c).z` below the ankle, so a swing-foot ankle target at least that high keeps
+/// the sole above the ground.
+pub(super) fn sole_offsets(model: &NaoModel, leg: &LimbSites, right: bool) -> Vec<Vector3<f64>> {
+    let zero = vec![0.0; model.joints.len()];
+    let d = model.deltas(&Isometry3::identity(), &zero);
+    let ankle = model.site(&d, leg.end);
+    model
+        .side_sole_corners(&d, right)
+        .iter()
+        .map(|c| c - ankle)
+        .collect()
+}
+
+/// Height (m, ≥ 0) the ankle must have for no corner of [`sole_offsets`] under `q` to be below 0.
+pub(super) fn ankle_clearance(offsets: &[Vector3<f64>], q: &UnitQuaternion<f64>) -> f64 {
+    -offsets.iter().map(|c| (q * c).z).fold(0.0, f64::min)
+}

@@ -29,6 +29,22 @@ pub struct RetargetArgs {
     /// Also write a contact sheet PNG (source and Nao).
     #[arg(long)]
     sheet: Option<PathBuf>,
+    /// Source frame rate, overriding the file's `Frame Time` (CMU subjects 141 and 143 look right
+    /// at 60 fps although their headers say 120; see the shared clips' SOURCES.md).
+    #[arg(long)]
+    fps: Option<f64>,
+}
+
+/// Applies a `--fps` override; a rate that is not a positive finite number is an error.
+fn apply_fps(bvh: &mut spark_motions::bvh::Bvh, fps: Option<f64>) -> anyhow::Result<()> {
+    if let Some(f) = fps {
+        anyhow::ensure!(
+            f.is_finite() && f > 0.0,
+            "--fps {f}: expected a positive frame rate"
+        );
+        bvh.frame_time = 1.0 / f;
+    }
+    Ok(())
 }
 
 /// `clip ...`.
@@ -55,6 +71,9 @@ pub enum ClipCommand {
         /// Frames on the sheet.
         #[arg(long, default_value_t = 8)]
         columns: usize,
+        /// Source frame rate override for `--bvh` (as for `retarget`).
+        #[arg(long)]
+        fps: Option<f64>,
     },
     /// Write the clip as a BVH of the Nao (one channel per hinge).
     ExportBvh {
@@ -100,7 +119,8 @@ fn source_for(
 
 /// Runs `retarget`.
 pub fn retarget(a: RetargetArgs) -> anyhow::Result<()> {
-    let bvh = read_bvh(&a.input)?;
+    let mut bvh = read_bvh(&a.input)?;
+    apply_fps(&mut bvh, a.fps)?;
     let map = match &a.map {
         Some(p) => Some(JointMap::from_toml(
             &std::fs::read_to_string(p).with_context(|| p.display().to_string())?,
@@ -169,12 +189,14 @@ pub fn clip(c: ClipCommand) -> anyhow::Result<()> {
             curves,
             bvh,
             columns,
+            fps,
         } => {
             let c = Clip::load(&clip)?;
             let model = NaoModel::load(c.robot_type)?;
             match bvh {
                 Some(p) => {
-                    let b = read_bvh(&p)?;
+                    let mut b = read_bvh(&p)?;
+                    apply_fps(&mut b, fps)?;
                     let (track, skel, _) = source_for(&b, None)?;
                     let view = SourceView {
                         track: &track,

@@ -77,18 +77,38 @@ pub fn run(args: &BenchArgs) -> Result<(), BenchError> {
     for &n in &args.agents {
         let n = n.max(1);
         let bare = bare_physics(n, args.cycles, robot_type)?;
-        let (rate, cpu) = served(n, args.cycles, robot_type)?;
+        let s = served(n, args.cycles, robot_type)?;
         println!(
-            "{n:>3} agents: {rate:>8.0} cycles/s over TCP, server CPU {:>7.1} µs/cycle; bare physics {bare:>8.0} steps/s; served/bare {:.0}%",
-            cpu * 1e6,
-            100.0 * rate / bare
+            "{n:>3} agents: {:>8.0} cycles/s over TCP, server CPU {:>7.1} µs/cycle (user {:.0}, sys {:.0}, {:.1} context switches); bare physics {:>8.0} steps/s, CPU {:.1} µs/step; served/bare {:.0}%, CPU overhead {:.1} µs/cycle",
+            s.rate,
+            s.cpu_us,
+            s.user_us,
+            s.sys_us,
+            s.switches,
+            bare.rate,
+            bare.cpu_us,
+            100.0 * s.rate / bare.rate,
+            s.cpu_us - bare.cpu_us
         );
     }
     Ok(())
 }
 
+/// The bare world's step rate and CPU time per step.
+struct Bare {
+    rate: f64,
+    cpu_us: f64,
+}
+
+/// CPU time of the calling thread so far, ns (0 if unreadable).
+fn thread_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .map(|t| first_number(&t))
+        .unwrap_or(0)
+}
+
 /// Steps per second of the world alone with `n` robots under the same commands.
-fn bare_physics(n: usize, cycles: u64, robot_type: u8) -> Result<f64, BenchError> {
+fn bare_physics(n: usize, cycles: u64, robot_type: u8) -> Result<Bare, BenchError> {
     let model = spark_rsg::load_robot(
         &SearchPath::new(),
         spark_rsg::NAO_HETERO,
@@ -122,38 +142,114 @@ fn bare_physics(n: usize, cycles: u64, robot_type: u8) -> Result<f64, BenchError
         start.elapsed()
     };
     measure(WARMUP, 0);
+    let cpu0 = thread_cpu_ns();
     let elapsed = measure(cycles, WARMUP);
-    Ok(cycles as f64 / elapsed.as_secs_f64())
+    let cpu = thread_cpu_ns().saturating_sub(cpu0);
+    Ok(Bare {
+        rate: cycles as f64 / elapsed.as_secs_f64(),
+        cpu_us: cpu as f64 * 1e-3 / cycles as f64,
+    })
 }
 
-struct ServerProcess(Child);
+/// The server child; dropping it asks it to stop with `(killsim)` on the monitor port (so a
+/// wrapping profiler writes its report) and kills it if it has not ended in a while.
+struct ServerProcess {
+    child: Child,
+    monitor: Option<SocketAddr>,
+}
 
 impl Drop for ServerProcess {
     fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
+        if let Some(addr) = self.monitor
+            && let Ok(mut s) = TcpStream::connect(addr)
+            && s.write_all(&frame("(killsim)")).is_ok()
+        {
+            let end = Instant::now() + Duration::from_secs(60);
+            while Instant::now() < end {
+                if let Ok(Some(_)) = self.child.try_wait() {
+                    return;
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
     }
 }
 
-/// Nanoseconds the process has been on a CPU, over all its threads.
-fn cpu_ns(pid: u32) -> Result<u64, BenchError> {
-    let mut total = 0;
+/// What the server process has used so far, summed over its threads.
+#[derive(Debug, Clone, Copy, Default)]
+struct Usage {
+    /// Nanoseconds on a CPU (schedstat).
+    cpu_ns: u64,
+    /// User and system time in clock ticks (`/proc/PID/stat`, 100 per second on Linux).
+    user_ticks: u64,
+    sys_ticks: u64,
+    /// Context switches (voluntary + involuntary): roughly the thread wake-ups.
+    switches: u64,
+}
+
+/// Clock ticks per second of `/proc/PID/stat` (USER_HZ, 100 on every Linux build).
+const TICKS_PER_S: f64 = 100.0;
+
+fn usage(pid: u32) -> Result<Usage, BenchError> {
+    let mut u = Usage::default();
     for task in std::fs::read_dir(format!("/proc/{pid}/task"))? {
-        let path = task?.path().join("schedstat");
-        if let Ok(text) = std::fs::read_to_string(path) {
-            total += text
-                .split_whitespace()
-                .next()
-                .and_then(|v| v.parse::<u64>().ok())
-                .unwrap_or(0);
+        let dir = task?.path();
+        // A thread may end between the listing and the read: skip it.
+        if let Ok(text) = std::fs::read_to_string(dir.join("schedstat")) {
+            u.cpu_ns += first_number(&text);
+        }
+        if let Ok(text) = std::fs::read_to_string(dir.join("stat")) {
+            // Fields after the parenthesised name: state is field 3, utime 14, stime 15.
+            if let Some(rest) = text.rsplit_once(')').map(|(_, r)| r) {
+                let f: Vec<&str> = rest.split_whitespace().collect();
+                u.user_ticks += f.get(11).and_then(|v| v.parse().ok()).unwrap_or(0);
+                u.sys_ticks += f.get(12).and_then(|v| v.parse().ok()).unwrap_or(0);
+            }
+        }
+        if let Ok(text) = std::fs::read_to_string(dir.join("status")) {
+            for line in text.lines() {
+                if line.starts_with("voluntary_ctxt_switches")
+                    || line.starts_with("nonvoluntary_ctxt_switches")
+                {
+                    u.switches += line
+                        .split(':')
+                        .nth(1)
+                        .map(first_number)
+                        .unwrap_or_default();
+                }
+            }
         }
     }
-    Ok(total)
+    Ok(u)
 }
+
+fn first_number(text: &str) -> u64 {
+    text.split_whitespace()
+        .next()
+        .and_then(|v| v.parse::<u64>().ok())
+        .unwrap_or(0)
+}
+
+/// Environment variable with a command line the server is started under (split at
+/// spaces), e.g. `valgrind --tool=callgrind` or `strace -c -f -o FILE`, for profiling the
+/// served path.
+pub const WRAP_ENV: &str = "SPARK_BENCH_WRAP";
 
 fn start_server() -> Result<(ServerProcess, SocketAddr), BenchError> {
     let exe = std::env::current_exe()?;
-    let mut child = Command::new(exe)
+    let wrap = std::env::var(WRAP_ENV).unwrap_or_default();
+    let mut words = wrap.split_whitespace();
+    let mut command = match words.next() {
+        Some(tool) => {
+            let mut c = Command::new(tool);
+            c.args(words).arg(exe);
+            c
+        }
+        None => Command::new(exe),
+    };
+    let mut child = command
         .args([
             "--train",
             "--bind",
@@ -172,15 +268,21 @@ fn start_server() -> Result<(ServerProcess, SocketAddr), BenchError> {
         .stdout
         .take()
         .ok_or_else(|| BenchError::Server("no stdout".into()))?;
-    let server = ServerProcess(child);
+    let mut server = ServerProcess {
+        child,
+        monitor: None,
+    };
     let mut line = String::new();
     BufReader::new(stdout).read_line(&mut line)?;
-    let addr = line
-        .split("agents ")
-        .nth(1)
-        .and_then(|r| r.split(',').next())
-        .and_then(|a| a.trim().parse().ok())
+    let addr_after = |key: &str| -> Option<SocketAddr> {
+        line.split(key)
+            .nth(1)
+            .and_then(|r| r.split(',').next())
+            .and_then(|a| a.trim().parse().ok())
+    };
+    let addr = addr_after("agents ")
         .ok_or_else(|| BenchError::Server(format!("unexpected startup line {line:?}")))?;
+    server.monitor = addr_after("monitors ");
     Ok((server, addr))
 }
 
@@ -198,10 +300,19 @@ fn recv(stream: &mut TcpStream, buf: &mut Vec<u8>) -> std::io::Result<()> {
     stream.read_exact(buf)
 }
 
-/// Cycles per second and server CPU seconds per cycle with `n` agents over TCP.
-fn served(n: usize, cycles: u64, robot_type: u8) -> Result<(f64, f64), BenchError> {
+/// What one served run measured, per cycle.
+struct Served {
+    rate: f64,
+    cpu_us: f64,
+    user_us: f64,
+    sys_us: f64,
+    switches: f64,
+}
+
+/// Cycles per second and the server's use per cycle with `n` agents over TCP.
+fn served(n: usize, cycles: u64, robot_type: u8) -> Result<Served, BenchError> {
     let (server, addr) = start_server()?;
-    let pid = server.0.id();
+    let pid = server.child.id();
     let counter = Arc::new(AtomicU64::new(0));
     let stop = Arc::new(AtomicBool::new(false));
     let eff = Arc::new(effectors(robot_type));
@@ -247,25 +358,21 @@ fn served(n: usize, cycles: u64, robot_type: u8) -> Result<(f64, f64), BenchErro
     };
     let base = counter.load(Ordering::Relaxed);
     wait_for(base + WARMUP)?;
-    let (c0, cpu0, t0) = (
-        counter.load(Ordering::Relaxed),
-        cpu_ns(pid)?,
-        Instant::now(),
-    );
+    let (c0, u0, t0) = (counter.load(Ordering::Relaxed), usage(pid)?, Instant::now());
     wait_for(c0 + cycles)?;
-    let (c1, cpu1, t1) = (
-        counter.load(Ordering::Relaxed),
-        cpu_ns(pid)?,
-        Instant::now(),
-    );
+    let (c1, u1, t1) = (counter.load(Ordering::Relaxed), usage(pid)?, Instant::now());
     stop.store(true, Ordering::Relaxed);
     drop(server);
     for t in threads {
         let _ = t.join();
     }
     let done = (c1 - c0) as f64;
-    Ok((
-        done / (t1 - t0).as_secs_f64(),
-        (cpu1.saturating_sub(cpu0)) as f64 * 1e-9 / done,
-    ))
+    let per = |a: u64, b: u64| b.saturating_sub(a) as f64 / done;
+    Ok(Served {
+        rate: done / (t1 - t0).as_secs_f64(),
+        cpu_us: per(u0.cpu_ns, u1.cpu_ns) * 1e-3,
+        user_us: per(u0.user_ticks, u1.user_ticks) * 1e6 / TICKS_PER_S,
+        sys_us: per(u0.sys_ticks, u1.sys_ticks) * 1e6 / TICKS_PER_S,
+        switches: per(u0.switches, u1.switches),
+    })
 }

@@ -137,7 +137,8 @@ fn bad_commands_are_located_errors_and_spare_their_neighbours() {
 
 #[test]
 fn bad_perceptions_are_located_errors() {
-    let cases: [(&str, usize); 5] = [
+    let cases: [(&str, usize); 6] = [
+        ("(See (P (id 1)))", 5),
         ("(time (now 1.00))(HJ (n hj1) (ax abc))", 33),
         ("(GS (t 0.00) (pm Foo))", 17),
         ("(GYR (n torso) (rt 1 2))", 22),

@@ -3,7 +3,7 @@
 use smol_str::SmolStr;
 
 use crate::decode::{atom, field_value, finish, integer, next, numbers};
-use crate::error::ParseError;
+use crate::error::{ErrorKind, ParseError};
 use crate::number::{write_f2, write_i64};
 use crate::sexp::{Expr, Sexp};
 
@@ -217,13 +217,14 @@ fn parse_seen(e: Expr<'_, '_>) -> Result<Seen, ParseError> {
 }
 
 fn parse_player(e: Expr<'_, '_>) -> Result<SeenPlayer, ParseError> {
+    // SimSpark reports a robot only once it has a team, always with both fields.
     let team = match field_value(e, "team", "team name")? {
         Some(v) => SmolStr::new(atom(v, "team name")?),
-        None => SmolStr::default(),
+        None => return Err(e.error(ErrorKind::Missing("(team NAME)"))),
     };
     let id = match field_value(e, "id", "uniform number")? {
         Some(v) => integer(v, "uniform number")?,
-        None => 0,
+        None => return Err(e.error(ErrorKind::Missing("(id N)"))),
     };
     let mut parts = Vec::new();
     for item in e.args() {

@@ -37,6 +37,10 @@ pub struct Config {
     pub ground_truth: bool,
     /// Tokio worker threads for the sockets.
     pub net_threads: usize,
+    /// SimSpark's vision noise (calibration error and measurement noise); off = exact vision.
+    pub vision_noise: bool,
+    /// Seed of the vision noise: the same seed and command stream give the same perceptions.
+    pub seed: u64,
 }
 
 impl Default for Config {
@@ -53,6 +57,8 @@ impl Default for Config {
             max_frame_len: spark_protocol::codec::DEFAULT_MAX_FRAME_LEN,
             ground_truth: false,
             net_threads: 2,
+            vision_noise: true,
+            seed: 0,
         }
     }
 }
@@ -129,6 +135,8 @@ struct FileConfig {
     max_frame_len: Option<usize>,
     ground_truth: Option<bool>,
     net_threads: Option<usize>,
+    vision_noise: Option<bool>,
+    seed: Option<u64>,
 }
 
 /// `spark-server`: the command line.
@@ -203,6 +211,20 @@ pub struct Flags {
     /// Network threads [default: 2].
     #[arg(long, value_name = "N")]
     pub net_threads: Option<usize>,
+    /// SimSpark's vision noise, `on` or `off` (exact vision) [default: on].
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    pub vision_noise: Option<bool>,
+    /// Seed of the vision noise [default: 0].
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+}
+
+fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!("expected on or off, got {s:?}")),
+    }
 }
 
 impl Flags {
@@ -261,6 +283,12 @@ impl Flags {
         if let Some(v) = file.net_threads {
             c.net_threads = v;
         }
+        if let Some(v) = file.vision_noise {
+            c.vision_noise = v;
+        }
+        if let Some(v) = file.seed {
+            c.seed = v;
+        }
         // Then the command line.
         if self.train {
             c.sync = true;
@@ -304,6 +332,12 @@ impl Flags {
         }
         if let Some(v) = self.net_threads {
             c.net_threads = v;
+        }
+        if let Some(v) = self.vision_noise {
+            c.vision_noise = v;
+        }
+        if let Some(v) = self.seed {
+            c.seed = v;
         }
         if c.send_queue == 0 {
             return Err(ConfigError::Invalid {
@@ -370,6 +404,17 @@ mod tests {
         ]);
         assert_eq!(c.agent_port, 0);
         assert_eq!(c.sync_timeout, Duration::from_millis(500));
+    }
+
+    #[test]
+    fn vision_noise_and_seed() {
+        let c = parse(&[]);
+        assert!(c.vision_noise && c.seed == 0);
+        let c = parse(&["--vision-noise", "off", "--seed", "42"]);
+        assert!(!c.vision_noise && c.seed == 42);
+        assert!(parse(&["--vision-noise", "on"]).vision_noise);
+        let bad = Cli::try_parse_from(["spark-server", "--vision-noise", "maybe"]);
+        assert!(bad.is_err());
     }
 
     #[test]

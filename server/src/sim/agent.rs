@@ -9,6 +9,10 @@ use spark_protocol::agent::{Command, Side};
 use spark_rsg::PhysicsView;
 use tracing::{debug, warn};
 
+use smol_str::SmolStr;
+
+use super::hear::{Ears, check_message};
+use super::vision::Eye;
 use crate::net::{ClientId, Delivery, Outbox};
 use crate::world::RobotId;
 
@@ -57,6 +61,12 @@ pub struct Agent {
     pub warnings: u32,
     /// The connection ended; the robot goes at the next apply phase.
     pub closed: bool,
+    /// The message of this cycle's `say` (checked), broadcast after the apply phase.
+    pub say: Option<SmolStr>,
+    /// Messages heard, delivered with the next perception.
+    pub ears: Ears,
+    /// The camera, from the robot's first perception on.
+    pub eye: Option<Eye>,
 }
 
 impl Agent {
@@ -83,6 +93,9 @@ impl Agent {
             dropped: 0,
             warnings: 0,
             closed: false,
+            say: None,
+            ears: Ears::default(),
+            eye: None,
         }
     }
 
@@ -175,7 +188,17 @@ impl Agent {
                     self.actions.push(c);
                 }
             }
-            Command::Say(_) | Command::Pass => {
+            Command::Say(message) => {
+                if self.robot.is_none() && self.scene.is_none() {
+                    self.warn(format_args!("say before scene ignored (no robot yet)"));
+                } else if let Err(e) = check_message(&message) {
+                    self.warn(format_args!("say {message} dropped: {e}"));
+                } else {
+                    // One message per cycle, the last one said (SimSpark keeps the last).
+                    self.say = Some(message);
+                }
+            }
+            Command::Pass => {
                 debug!(
                     "agent {} ({}): {command} not supported yet, ignored",
                     self.id, self.peer

@@ -124,6 +124,7 @@ impl Sim {
                 }
             }
         }
+        self.broadcast_says();
     }
 }
 

@@ -18,6 +18,7 @@
 
 mod agent;
 mod apply;
+pub mod hear;
 mod models;
 mod pacing;
 pub mod percept;
@@ -25,12 +26,14 @@ pub mod teams;
 #[cfg(test)]
 mod tests;
 mod trainer;
+pub mod vision;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
 use spark_protocol::PlayMode;
+use spark_protocol::agent::Percept;
 use spark_protocol::trainer::TrainerCommand;
 use tracing::{debug, info, warn};
 
@@ -62,6 +65,8 @@ pub struct SimConfig {
     pub sync_timeout: Duration,
     /// Ground truth for every agent from the start.
     pub ground_truth: bool,
+    /// Vision noise and seed.
+    pub vision: vision::VisionConfig,
 }
 
 impl From<&Config> for SimConfig {
@@ -72,6 +77,10 @@ impl From<&Config> for SimConfig {
             simspark_lag: c.simspark_lag,
             sync_timeout: c.sync_timeout,
             ground_truth: c.ground_truth,
+            vision: vision::VisionConfig {
+                noise: c.vision_noise,
+                seed: c.seed,
+            },
         }
     }
 }
@@ -104,6 +113,7 @@ pub struct Sim {
     spawn_slots: BTreeSet<usize>,
     ground_truth_all: bool,
     pacer: Pacer,
+    sight: vision::Sight,
     stats: SimStats,
     stop: bool,
 }
@@ -123,6 +133,7 @@ impl Sim {
             spawn_slots: BTreeSet::new(),
             ground_truth_all: cfg.ground_truth,
             pacer: Pacer::new(),
+            sight: vision::Sight::new(cfg.vision),
             stats: SimStats::default(),
             stop: false,
         }
@@ -314,11 +325,19 @@ impl Sim {
         let now = Instant::now();
         let time = self.time();
         let lag = self.cfg.simspark_lag;
+        let snapshot = self.vision_snapshot();
         for a in self.agents.values_mut() {
             let Some(robot) = a.robot.filter(|_| !a.closed) else {
                 continue;
             };
-            let sense = self.world.sense(robot);
+            let mut sense = self.world.sense(robot);
+            if let Some(seen) =
+                self.sight
+                    .perceive(&mut a.eye, robot, &self.world, snapshot.as_ref())
+            {
+                let at = sense.vision_slot.min(sense.percepts.len());
+                sense.percepts.insert(at, Percept::Vision(seen));
+            }
             let torso = sense.torso;
             let gs = GsInfo {
                 announce: if a.announce {
@@ -330,7 +349,9 @@ impl Sim {
                 play_mode: PlayMode::BeforeKickOff,
             };
             a.announce = false;
-            let message = percept::build(time, gs, a.ground_truth.then_some(&torso), sense);
+            let team = a.registration.and_then(|(s, _)| self.teams.name(s));
+            let heard = a.ears.take(gs.game_time, team);
+            let message = percept::build(time, gs, heard, a.ground_truth.then_some(&torso), sense);
             if lag {
                 a.held = Some(message);
             } else {

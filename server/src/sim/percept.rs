@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use bytes::Bytes;
 use nalgebra::{Isometry3, Vector3};
 use spark_protocol::PlayMode;
-use spark_protocol::agent::{GameState, Percept, Perception, Side};
+use spark_protocol::agent::{GameState, Hear, Percept, Perception, Side};
 
 use crate::world::RobotSense;
 
@@ -21,20 +21,21 @@ pub struct GsInfo {
     pub play_mode: PlayMode,
 }
 
-/// Writes one perception message.
+/// Writes one perception message. `hear` goes right after GS (§2.1).
 ///
 /// `ground_truth` is the torso pose, written as the extension predicates
-/// `(mypos X Y Z)(myorien DEG)(myquat W X Y Z)` right after GS (world frame, metres, 4
+/// `(mypos X Y Z)(myorien DEG)(myquat W X Y Z)` right after GS and hear (world frame, metres, 4
 /// decimals; `myorien` is the heading of the robot's forward axis, local +y, measured
 /// counter-clockwise from world +x, as SimSpark's `myorien`).
 pub fn build(
     time: f64,
     gs: GsInfo,
+    hear: Vec<Hear>,
     ground_truth: Option<&Isometry3<f64>>,
     sense: RobotSense,
 ) -> Bytes {
     let mut out = String::with_capacity(1024);
-    let head = Perception {
+    let mut head = Perception {
         percepts: vec![
             Percept::Time(time),
             Percept::GameState(GameState {
@@ -47,6 +48,7 @@ pub fn build(
             }),
         ],
     };
+    head.percepts.extend(hear.into_iter().map(Percept::Hear));
     head.write(&mut out);
     if let Some(torso) = ground_truth {
         write_ground_truth(&mut out, torso);
@@ -87,7 +89,7 @@ mod tests {
             vision_slot: 0,
             torso: Isometry3::identity(),
         };
-        let m = build(1.5, gs, None, sense.clone());
+        let m = build(1.5, gs, Vec::new(), None, sense.clone());
         assert_eq!(
             &m[..],
             b"(time (now 1.50))(GS (unum 7) (team right) (sl 0) (sr 0) (t 0.00) (pm BeforeKickOff))"
@@ -100,7 +102,7 @@ mod tests {
             announce: None,
             ..gs
         };
-        let m = build(0.02, gs, Some(&torso), sense);
+        let m = build(0.02, gs, Vec::new(), Some(&torso), sense);
         let text = std::str::from_utf8(&m).unwrap();
         assert!(
             text.ends_with(

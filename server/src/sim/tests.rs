@@ -20,6 +20,7 @@ fn config(simspark_lag: bool) -> SimConfig {
         simspark_lag,
         sync_timeout: Duration::from_secs(10),
         ground_truth: false,
+        vision: Default::default(),
     }
 }
 

@@ -42,8 +42,7 @@ fn no_limit_or_speed_violations_on_types_0_and_4() {
 
 /// The targets as reached (see the crate README): on types 0 and 4, hand and foot error mean
 /// <= 2 cm and stance sliding <= 1 cm on every clip, CoM over support in every frame of idle.
-/// Not reached, asserted at the measured level to catch regressions: the squats' CoM share (96 %),
-/// and type 4 on the fair1 wave (feet 3.6 cm, sliding 9.7 cm: its balancing does not converge).
+/// Not reached, asserted at the measured level to catch regressions: the squats' CoM share (96 %).
 #[test]
 fn measured_quality_does_not_regress() {
     // file, type, foot mean max cm, slide max cm, min CoM share
@@ -55,9 +54,9 @@ fn measured_quality_does_not_regress() {
         ("cmu_02_01_walk_mb.bvh", 0, 2.0, 1.0, 0.5),
         ("cmu_08_08_walk_daz.bvh", 0, 2.0, 1.0, 0.18),
         ("cmu_141_16_wave_mb_reexport.bvh", 4, 2.0, 1.0, 0.2),
-        ("fair1_wave_hello_animdrawings.bvh", 4, 4.0, 10.0, 0.15),
+        ("fair1_wave_hello_animdrawings.bvh", 4, 2.0, 1.0, 0.99),
         ("cmu_10_01_idle_daz_excerpt.bvh", 4, 2.0, 1.0, 1.0),
-        ("cmu_13_29_squats_mb_excerpt.bvh", 4, 2.0, 2.0, 0.96),
+        ("cmu_13_29_squats_mb_excerpt.bvh", 4, 2.0, 1.0, 0.96),
         ("cmu_02_01_walk_mb.bvh", 4, 2.0, 1.0, 0.45),
         ("cmu_08_08_walk_daz.bvh", 4, 2.0, 1.0, 0.18),
     ];

@@ -98,3 +98,27 @@ fn handmade_clips_are_stable_and_legal() {
         }
     }
 }
+
+/// The ankle site lies on the roll axis right under the pitch axis (5 mm apart on every type), so foot
+/// pitch and roll barely move it: type 4's lj6 anchor sits 1.8 cm behind the pitch axis, and using it as the ankle coupled every
+/// ankle target with the foot's pitch (fair1 wave on type 4: foot error 3.6 cm, sliding 9.7 cm).
+#[test]
+fn ankle_site_is_under_the_pitch_axis() {
+    for t in 0..=4u8 {
+        let m = NaoModel::load(t).unwrap();
+        for right in [false, true] {
+            let p = if right { "r" } else { "l" };
+            let zero = vec![0.0; m.joints.len()];
+            let rest = m.site(&m.deltas(&Isometry3::identity(), &zero), m.leg(right).end);
+            let mut a = zero.clone();
+            a[m.joint_index(&format!("{p}lj5")).unwrap()] = 0.6;
+            a[m.joint_index(&format!("{p}lj6")).unwrap()] = 0.3;
+            let moved = m.site(&m.deltas(&Isometry3::identity(), &a), m.leg(right).end);
+            // 0.6 rad of pitch on the 5 mm lever between the axes; roll does not move it.
+            assert!(
+                (moved - rest).norm() < 0.6 * 5.5e-3,
+                "type {t} {p}: {rest} -> {moved}"
+            );
+        }
+    }
+}

@@ -18,7 +18,7 @@
 //!
 //! Frames are 0.02 s apart (the server cycle). `torso`, `contacts`, `effectors` and `targets` are
 //! optional (`null`) where unknown. Effector positions are world positions of the Nao's head
-//! centre, hand tips (front of the lower arms) and ankles (lj6 anchors) under the frame's torso pose.
+//! centre, hand tips (front of the lower arms) and ankles (the point of the lj6 axis under the lj5 axis) under the frame's torso pose.
 //! The torso frame is the Nao's: x right, y forward, z up.
 
 use std::path::Path;

@@ -87,7 +87,7 @@ pub struct LimbSites {
     pub root: Site,
     /// Elbow (aj4 anchor) or knee (lj4 anchor).
     pub middle: Site,
-    /// Hand tip (front of the lower arm) or ankle (lj6 anchor, on the foot).
+    /// Hand tip (front of the lower arm) or ankle (on the foot: the point of the lj6 axis under the lj5 axis).
     pub end: Site,
 }
 
@@ -292,7 +292,16 @@ impl NaoModel {
         let p = if right { "r" } else { "l" };
         let j3 = self.joint_by(&format!("{p}lj3"));
         let j4 = self.joint_by(&format!("{p}lj4"));
+        let j5 = self.joint_by(&format!("{p}lj5"));
         let j6 = self.joint_by(&format!("{p}lj6"));
+        // The ankle is the point of the roll (lj6) axis under the pitch (lj5) axis. The lj6 anchor
+        // itself will not do: its position along its own axis is arbitrary, and type 4's sits
+        // 1.8 cm behind the pitch axis, so every foot pitch moved that "ankle" and coupled the
+        // ankle target with the foot orientation.
+        let a6 = self.joints[j6].anchor;
+        let a5 = self.joints[j5].anchor;
+        let along = self.joints[j6].axis.into_inner();
+        let ankle = a6 + along * along.dot(&(a5 - a6));
         LimbSites {
             root: Site {
                 body: 0,
@@ -304,7 +313,7 @@ impl NaoModel {
             },
             end: Site {
                 body: self.joints[j6].child,
-                rest: self.joints[j6].anchor,
+                rest: ankle,
             },
         }
     }

@@ -19,7 +19,7 @@ use crate::quality::support::{convex_hull, inside_or_project};
 pub(super) struct LegTargets {
     /// Knee.
     pub knee: Point3<f64>,
-    /// Ankle (lj6 anchor).
+    /// Ankle (see `LimbSites::end`).
     pub ankle: Point3<f64>,
     /// Foot delta rotation.
     pub foot: UnitQuaternion<f64>,

@@ -167,7 +167,7 @@ impl Eye {
 
     /// What the camera at `camera` (world pose of the head) reports.
     pub fn see(&mut self, camera: &Isometry3<f64>, field: &Field, snap: &Snapshot) -> Vision {
-        let inv = camera.inverse();
+        let inv = CameraFrame::new(camera);
         let mut items = Vec::with_capacity(field.landmarks.len() + snap.targets.len() + 8);
         for (name, pos) in &field.landmarks {
             if let Some(pol) = self.point(&inv, pos) {
@@ -203,8 +203,8 @@ impl Eye {
         }
         let calibration = self.noise.calibration();
         for (a, b) in &field.lines {
-            let ca = (inv * a).coords + calibration;
-            let cb = (inv * b).coords + calibration;
+            let ca = inv.relative(a) + calibration;
+            let cb = inv.relative(b) + calibration;
             if let Some((ca, cb)) = clip_line(ca, cb) {
                 let pa = self.noise.perturb(polar(&ca));
                 let pb = self.noise.perturb(polar(&cb));
@@ -216,13 +216,55 @@ impl Eye {
 
     /// One point object: dropped within [`MIN_DISTANCE`] (before the calibration offset) or
     /// outside the cones (after it), noise added to what remains.
-    fn point(&mut self, inv: &Isometry3<f64>, world_pos: &Point3<f64>) -> Option<Polar> {
-        let rel: Vector3<f64> = (inv * world_pos).coords;
-        if rel.norm() <= MIN_DISTANCE {
+    fn point(&mut self, inv: &CameraFrame, world_pos: &Point3<f64>) -> Option<Polar> {
+        let rel = inv.relative(world_pos);
+        if rel.norm_squared() <= MIN_DISTANCE * MIN_DISTANCE {
+            return None;
+        }
+        // Far outside the view (behind, or beyond the side planes with margin for the
+        // calibration offset, which moves |x| and y·tan 60° by up to (1 + tan 60°)·0.005):
+        // skip the trigonometry, the bulk of the robots' parts.
+        let t = HALF_CONE_DEG.to_radians().tan();
+        let slack = 3.0 * CALIBRATION;
+        if rel.y * t + slack < rel.x.abs() {
             return None;
         }
         let p = polar(&(rel + self.noise.calibration()));
         in_view(&p).then(|| self.noise.perturb(p))
+    }
+}
+
+/// World → camera frame as plain numbers (the rows of the inverse rotation): one matrix
+/// product per point instead of a quaternion rotation.
+struct CameraFrame {
+    rows: [[f64; 3]; 3],
+    origin: [f64; 3],
+}
+
+impl CameraFrame {
+    fn new(camera: &Isometry3<f64>) -> Self {
+        let m = camera.rotation.to_rotation_matrix().into_inner();
+        let t = camera.translation.vector;
+        CameraFrame {
+            // The transpose: row i of the inverse is column i of the rotation.
+            rows: [
+                [m[(0, 0)], m[(1, 0)], m[(2, 0)]],
+                [m[(0, 1)], m[(1, 1)], m[(2, 1)]],
+                [m[(0, 2)], m[(1, 2)], m[(2, 2)]],
+            ],
+            origin: [t.x, t.y, t.z],
+        }
+    }
+
+    /// A world point in camera coordinates.
+    fn relative(&self, p: &Point3<f64>) -> Vector3<f64> {
+        let d = [
+            p.x - self.origin[0],
+            p.y - self.origin[1],
+            p.z - self.origin[2],
+        ];
+        let r = |row: &[f64; 3]| row[0] * d[0] + row[1] * d[1] + row[2] * d[2];
+        Vector3::new(r(&self.rows[0]), r(&self.rows[1]), r(&self.rows[2]))
     }
 }
 

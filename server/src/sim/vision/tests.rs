@@ -162,3 +162,47 @@ fn noise_is_seeded_and_bounded() {
         assert!((p.vertical - q.vertical).abs() < 1.0, "{n}: {p:?} {q:?}");
     }
 }
+
+/// Timing, not a check: `cargo test -p spark-server cost_per_agent_frame -- --ignored
+/// --nocapture`. 22 robots on the field, a snapshot and 22 camera frames per round.
+#[test]
+#[ignore]
+fn cost_per_agent_frame() {
+    let model = nao();
+    let mut world = World::new(WorldConfig::default());
+    let mut robots = Vec::new();
+    for i in 0..22 {
+        let x = -12.0 + 24.0 * (i % 11) as f64 / 10.0;
+        let y = if i < 11 { -3.0 } else { 3.0 };
+        robots.push(world.spawn_robot(&model, x, y, 90.0 * i as f64).unwrap());
+    }
+    let (a, b) = (SmolStr::new("A"), SmolStr::new("B"));
+    let field = Field::soccer();
+    let noise = std::env::var_os("SPARK_VISION_EXACT").is_none();
+    let cfg = VisionConfig { noise, seed: 0 };
+    let mut eyes: Vec<Eye> = robots.iter().map(|&r| Eye::new(&cfg, r)).collect();
+    let rounds = 200;
+    let mut items = 0;
+    let mut snap_time = std::time::Duration::ZERO;
+    let start = std::time::Instant::now();
+    for _ in 0..rounds {
+        let t = std::time::Instant::now();
+        let who = robots
+            .iter()
+            .enumerate()
+            .map(|(i, &r)| (r, if i < 11 { &a } else { &b }, (i % 11 + 1) as i64));
+        let snap = Snapshot::take(&world, who, Some(Point3::new(0.0, 0.0, 0.042)));
+        snap_time += t.elapsed();
+        for (eye, &r) in eyes.iter_mut().zip(&robots) {
+            let cam = world.body_pose(r, CAMERA_PART).unwrap();
+            items += eye.see(&cam, &field, &snap).items.len();
+        }
+    }
+    let per = start.elapsed().as_secs_f64() / (rounds * robots.len()) as f64;
+    eprintln!(
+        "vision: {:.1} µs per agent frame (snapshot {:.1} µs of it), {:.1} items per frame",
+        per * 1e6,
+        snap_time.as_secs_f64() / (rounds * robots.len()) as f64 * 1e6,
+        items as f64 / (rounds * robots.len()) as f64
+    );
+}

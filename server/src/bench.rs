@@ -213,11 +213,7 @@ fn usage(pid: u32) -> Result<Usage, BenchError> {
                 if line.starts_with("voluntary_ctxt_switches")
                     || line.starts_with("nonvoluntary_ctxt_switches")
                 {
-                    u.switches += line
-                        .split(':')
-                        .nth(1)
-                        .map(first_number)
-                        .unwrap_or_default();
+                    u.switches += line.split(':').nth(1).map(first_number).unwrap_or_default();
                 }
             }
         }
@@ -236,6 +232,8 @@ fn first_number(text: &str) -> u64 {
 /// spaces), e.g. `valgrind --tool=callgrind` or `strace -c -f -o FILE`, for profiling the
 /// served path.
 pub const WRAP_ENV: &str = "SPARK_BENCH_WRAP";
+/// Environment variable with extra server flags (split at spaces), e.g. `--net-threads 1`.
+pub const ARGS_ENV: &str = "SPARK_BENCH_SERVER_ARGS";
 
 fn start_server() -> Result<(ServerProcess, SocketAddr), BenchError> {
     let exe = std::env::current_exe()?;
@@ -259,6 +257,11 @@ fn start_server() -> Result<(ServerProcess, SocketAddr), BenchError> {
             "--monitor-port",
             "0",
         ])
+        .args(
+            std::env::var(ARGS_ENV)
+                .unwrap_or_default()
+                .split_whitespace(),
+        )
         .env("RUST_LOG", "warn")
         .stdin(Stdio::null())
         .stdout(Stdio::piped())

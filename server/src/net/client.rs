@@ -8,24 +8,21 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc::Sender;
 use std::time::Duration;
 
-use bytes::{BufMut, Bytes, BytesMut};
 use futures::StreamExt;
 use spark_protocol::agent::Command;
 use spark_protocol::{FrameCodec, FrameError, trainer};
-use tokio::io::AsyncWriteExt;
 use tokio::net::TcpStream;
-use tokio::net::tcp::{OwnedReadHalf, OwnedWriteHalf};
-use tokio::sync::{mpsc, oneshot};
+use tokio::net::tcp::OwnedReadHalf;
+use tokio::sync::oneshot;
 use tokio_util::codec::FramedRead;
 use tracing::{debug, warn};
 
+use super::send::{SendQueue, write_loop};
 use super::{ClientId, ClientKind, Event, NetConfig, Outbox};
 use crate::sim::WARNING_LIMIT;
 
 /// Messages a client may have waiting in the simulation's inbox before its reader pauses.
 const INFLIGHT_LIMIT: usize = 64;
-/// Bytes the writer gathers from its queue into one write.
-const WRITE_BATCH: usize = 256 * 1024;
 
 struct Conn {
     id: ClientId,
@@ -71,9 +68,9 @@ pub async fn run(
     // Perceptions are small and latency-bound: never let Nagle hold one back.
     let _ = stream.set_nodelay(true);
     let (rd, wr) = stream.into_split();
-    let (tx, rx) = mpsc::channel(cfg.send_queue);
+    let queue = SendQueue::new(wr, cfg.send_queue);
     let inflight = Arc::new(AtomicUsize::new(0));
-    let outbox = Outbox::new(tx, Arc::clone(&inflight));
+    let outbox = Outbox::socket(Arc::clone(&queue), Arc::clone(&inflight));
     if events
         .send(Event::Connected {
             client: id,
@@ -86,7 +83,7 @@ pub async fn run(
         return;
     }
     let (stop_tx, stop_rx) = oneshot::channel();
-    tokio::spawn(write_loop(wr, rx, stop_tx));
+    tokio::spawn(write_loop(queue, stop_tx));
     let mut conn = Conn {
         id,
         kind,
@@ -95,35 +92,6 @@ pub async fn run(
     };
     read_loop(&mut conn, rd, &events, &inflight, stop_rx, cfg).await;
     let _ = events.send(Event::Closed { client: id });
-}
-
-async fn write_loop(
-    mut wr: OwnedWriteHalf,
-    mut rx: mpsc::Receiver<Bytes>,
-    stop: oneshot::Sender<()>,
-) {
-    let mut buf = BytesMut::with_capacity(8 * 1024);
-    while let Some(first) = rx.recv().await {
-        frame_into(&mut buf, &first);
-        while buf.len() < WRITE_BATCH {
-            match rx.try_recv() {
-                Ok(m) => frame_into(&mut buf, &m),
-                Err(_) => break,
-            }
-        }
-        if wr.write_all(&buf).await.is_err() {
-            break;
-        }
-        buf.clear();
-    }
-    // The simulation dropped the queue (it closed us) or the peer is gone: end the reader too.
-    let _ = stop.send(());
-}
-
-fn frame_into(buf: &mut BytesMut, payload: &[u8]) {
-    // Perceptions are far below 4 GiB; the sim never builds a larger message.
-    buf.put_u32(u32::try_from(payload.len()).unwrap_or(u32::MAX));
-    buf.put_slice(payload);
 }
 
 async fn read_loop(

@@ -9,6 +9,8 @@ use spark_protocol::agent::Command;
 use spark_protocol::trainer::TrainerCommand;
 use tokio::sync::mpsc;
 
+use super::send::SendQueue;
+
 /// A client's id: 1, 2, 3, ... over both ports, never reused (as in SimSpark, §1.4).
 pub type ClientId = u64;
 
@@ -69,25 +71,48 @@ pub enum Delivery {
 
 /// A client's bounded send queue plus the count of its messages the simulation has not
 /// handled yet (the reader pauses while that is high, so a flooding client is slowed by TCP
-/// instead of growing the server's memory).
+/// instead of growing the server's memory). Dropping it closes the connection once what is
+/// queued has been written.
 #[derive(Debug)]
 pub struct Outbox {
-    tx: mpsc::Sender<Bytes>,
+    sink: Sink,
     inflight: Arc<AtomicUsize>,
 }
 
+#[derive(Debug)]
+enum Sink {
+    /// Unframed messages into a channel (tests, and any writer that owns its socket).
+    Channel(mpsc::Sender<Bytes>),
+    /// A socket's queue with the write-through fast path (see `send.rs`).
+    Socket(Arc<SendQueue>),
+}
+
 impl Outbox {
-    /// Wraps a queue and an in-flight counter.
+    /// Wraps a channel of unframed messages and an in-flight counter.
     pub fn new(tx: mpsc::Sender<Bytes>, inflight: Arc<AtomicUsize>) -> Self {
-        Outbox { tx, inflight }
+        Outbox {
+            sink: Sink::Channel(tx),
+            inflight,
+        }
+    }
+
+    /// Wraps a socket's send queue and an in-flight counter.
+    pub fn socket(queue: Arc<SendQueue>, inflight: Arc<AtomicUsize>) -> Self {
+        Outbox {
+            sink: Sink::Socket(queue),
+            inflight,
+        }
     }
 
     /// Offers a whole message without waiting.
     pub fn offer(&self, message: Bytes) -> Delivery {
-        match self.tx.try_send(message) {
-            Ok(()) => Delivery::Queued,
-            Err(mpsc::error::TrySendError::Full(_)) => Delivery::Dropped,
-            Err(mpsc::error::TrySendError::Closed(_)) => Delivery::Closed,
+        match &self.sink {
+            Sink::Channel(tx) => match tx.try_send(message) {
+                Ok(()) => Delivery::Queued,
+                Err(mpsc::error::TrySendError::Full(_)) => Delivery::Dropped,
+                Err(mpsc::error::TrySendError::Closed(_)) => Delivery::Closed,
+            },
+            Sink::Socket(q) => q.offer(&message),
         }
     }
 
@@ -97,5 +122,13 @@ impl Outbox {
         let _ = self
             .inflight
             .fetch_update(Ordering::AcqRel, Ordering::Acquire, |n| n.checked_sub(1));
+    }
+}
+
+impl Drop for Outbox {
+    fn drop(&mut self) {
+        if let Sink::Socket(q) = &self.sink {
+            q.release();
+        }
     }
 }

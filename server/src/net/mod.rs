@@ -11,10 +11,13 @@
 //! | a command that does not parse (NaN, inf, garbage numbers, wrong arity) | that command ignored, the rest of the message kept |
 //!
 //! Writers send whole frames from a bounded queue; the simulation drops a whole message when a
-//! client's queue is full and never waits for a socket.
+//! client's queue is full and never waits for a socket. When nothing is queued the simulation
+//! writes a perception with one non-blocking `writev` itself, saving a network-thread wake-up
+//! per agent per cycle (`send.rs`).
 
 mod client;
 mod event;
+mod send;
 
 use std::net::SocketAddr;
 use std::sync::Arc;

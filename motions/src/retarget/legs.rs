@@ -11,6 +11,7 @@
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
+use super::balance::Support;
 use crate::nao::{IkSolver, LimbSites, NaoModel, OrientTask, PointTask};
 use crate::quality::support::{convex_hull, inside_or_project};
 
@@ -40,8 +41,6 @@ pub(super) struct LegSolver<'a> {
     pub chains: [Vec<usize>; 2],
     /// Leg sites (left, right).
     pub sites: [LimbSites; 2],
-    /// Keep the centre of mass over the support polygon where both feet stand.
-    pub balance: bool,
     /// Inner margin of the support polygon (m).
     pub margin: f64,
 }
@@ -49,12 +48,14 @@ pub(super) struct LegSolver<'a> {
 impl LegSolver<'_> {
     /// Solves both legs for one frame, moving `torso` (starting at its target) as the stance feet and
     /// balance require. The last step is always a leg solve, so the legs match the final torso.
+    /// `support` lists the polygons the centre of mass must be over; the torso is shifted until it is.
     pub(super) fn solve(
         &self,
         angles: &mut [f64],
         torso: &mut Isometry3<f64>,
         t: &[LegTargets; 2],
         stance: [bool; 2],
+        support: &[Option<Support>; 2],
         win: Option<&[(f64, f64)]>,
     ) {
         let m = self.model;
@@ -105,14 +106,26 @@ impl LegSolver<'_> {
                 *torso = c * *torso;
                 moved = true;
             }
-            if self.balance && both {
+            if support.iter().any(Option::is_some) {
                 let d = m.deltas(torso, angles);
-                let com = m.com(&d);
-                let hull = convex_hull(&m.sole_corners(&d));
-                if let Some(p) = inside_or_project(&hull, [com.x, com.y], self.margin) {
-                    torso.translation.vector.x += p[0] - com.x;
-                    torso.translation.vector.y += p[1] - com.y;
-                    moved = true;
+                let sides = [
+                    m.side_sole_corners(&d, false),
+                    m.side_sole_corners(&d, true),
+                ];
+                for sup in support.iter().flatten() {
+                    let com = m.com(&m.deltas(torso, angles));
+                    let soles: Vec<Point3<f64>> = (0..2)
+                        .filter(|&s| sup.feet[s])
+                        .flat_map(|s| sides[s].iter().copied())
+                        .collect();
+                    let hull = convex_hull(&soles);
+                    let margin = self.margin - sup.slack;
+                    if let Some(p) = inside_or_project(&hull, [com.x, com.y], margin) {
+                        // The feet stay where they are: only the torso (and with it the CoM) moves.
+                        torso.translation.vector.x += p[0] - com.x;
+                        torso.translation.vector.y += p[1] - com.y;
+                        moved = true;
+                    }
                 }
             }
             if !moved {

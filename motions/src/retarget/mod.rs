@@ -8,10 +8,12 @@
 //! damped-least-squares IK over the Nao's hinge axes, warm-started from the previous frame and
 //! clamped to the limits, solves each limb; the head copies the yaw and pitch of the source head
 //! relative to the torso (the components its two hinges can express). Where both feet stand, the
-//! torso is shifted until the centre of mass is over the support polygon. Last, each joint's step is
+//! torso is shifted until the centre of mass is over the support polygon; where the source stands
+//! still on one foot, over that foot, shifted there gradually before and back after. Last, each joint's step is
 //! capped at the motor speed limit.
 
 mod arms;
+mod balance;
 mod legs;
 pub mod map;
 mod solve;

@@ -3,6 +3,7 @@
 use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use super::arms::ArmSolver;
+use super::balance;
 use super::legs::{LegSolver, LegTargets, ankle_clearance, sole_offsets};
 use super::map::{JointMap, SideIdx};
 use super::source::{SourceTrack, torso_frame};
@@ -18,7 +19,8 @@ pub struct RetargetOptions {
     pub map: Option<JointMap>,
     /// IK settings.
     pub ik: IkSolver,
-    /// Keep the centre of mass over the support polygon where both feet stand.
+    /// Keep the centre of mass over the support polygon where both feet stand, and where one stands
+    /// while the source stands still (shifting it over that foot in time: see `retarget::balance`).
     pub balance: bool,
     /// Inner margin of the support polygon used for balancing (m).
     pub support_margin: f64,
@@ -72,6 +74,9 @@ fn foot_rot(yaw: f64, pitch: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw)
         * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), pitch)
 }
+
+/// Frames over which a planted foot's target blends in from and out to the source's.
+const BLEND: usize = 4;
 
 /// Share of the motor speed limit a retargeted step may use (slightly inside the limit).
 const SPEED_MARGIN: f64 = 0.995;
@@ -140,6 +145,13 @@ pub fn retarget(
     let rest_torso = torso_frame(rest, &idx);
     let rest_head = rest_torso.inverse() * src_head_rot_rest(src);
     let stance: Vec<Vec<bool>> = sides.iter().map(|s| src.stance(s, DT)).collect();
+    let src_leg = src_seg(idx.left.hip, idx.left.knee, idx.left.ankle);
+    let foot_gap = dist(&legs[0].root.rest, &legs[1].root.rest);
+    let support = if opts.balance {
+        balance::plan(src, &stance, src_leg.0 + src_leg.1, foot_gap)
+    } else {
+        vec![[None, None]; n]
+    };
 
     let arm_solvers = [
         ArmSolver::new(model.chain("laj"), arms[0], model),
@@ -226,7 +238,6 @@ pub fn retarget(
         }
     }
     // Plant stance feet: one flat pose per stance run, blended in and out.
-    const BLEND: usize = 4;
     for s in 0..2 {
         let mut k = 0;
         while k < n {
@@ -309,7 +320,6 @@ pub fn retarget(
         ik: &opts.ik,
         chains: [chains[2].clone(), chains[3].clone()],
         sites: legs,
-        balance: opts.balance,
         margin: opts.support_margin,
     };
     let mut bounds = vec![(f64::NEG_INFINITY, f64::INFINITY); model.joints.len()];
@@ -328,13 +338,29 @@ pub fn retarget(
         }
         let mut torso =
             Isometry3::from_parts(Translation3::from(torso_pos[k].coords), torso_rot[k]);
+        // A foot touching down is solved as a swing foot and then planted where it arrived: when
+        // the motors cannot bring it onto its plant in time (measured on the squats: 1.5 cm after
+        // a balanced step), forcing it there would drag the other, standing foot (the rigid
+        // correction meets halfway) and slide it on the next frame. (Planting only feet that were
+        // more than 5 mm off the frame before left 141_16 on type 4 sliding 1.1 cm instead of 0.5.)
+        let touchdown = [0, 1].map(|s| stance[s][k] && k > 0 && !stance[s][k - 1]);
         leg_solver.solve(
             &mut angles,
             &mut torso,
             &leg_t[k],
-            [stance[0][k], stance[1][k]],
+            [0, 1].map(|s| stance[s][k] && !touchdown[s]),
+            &support[k],
             win,
         );
+        if touchdown.iter().any(|&t| t) {
+            let d = model.deltas(&torso, &angles);
+            for s in (0..2).filter(|&s| touchdown[s]) {
+                let off = model.site(&d, legs[s].end) - leg_t[k][s].ankle;
+                let off = Vector3::new(off.x, off.y, 0.0);
+                let end = (k..n).find(|&j| !stance[s][j]).unwrap_or(n);
+                replant(&mut leg_t, s, k, end, off);
+            }
+        }
         for (b, (a, j)) in bounds.iter_mut().zip(angles.iter().zip(&model.joints)) {
             let cap = j.max_speed * DT * SPEED_MARGIN;
             *b = (a - cap, a + cap);
@@ -375,6 +401,20 @@ pub fn retarget(
         });
     }
     Ok(clip)
+}
+
+/// Moves the plant of side `s`'s stance run `start..end` by `off`, blending back out after the run
+/// the way planting blended in (the foot then leaves from where it stood).
+fn replant(leg_t: &mut [[LegTargets; 2]], s: usize, start: usize, end: usize, off: Vector3<f64>) {
+    let stop = (end + BLEND).min(leg_t.len());
+    for (j, t) in leg_t.iter_mut().enumerate().take(stop).skip(start) {
+        let w = if j < end {
+            1.0
+        } else {
+            1.0 - (j + 1 - end) as f64 / (BLEND + 1) as f64
+        };
+        t[s].ankle += off * w;
+    }
 }
 
 /// Head joint world rotation in the rest pose: identity in the file, turned to Z up.

@@ -67,6 +67,8 @@ pub struct Agent {
     pub ears: Ears,
     /// The camera, from the robot's first perception on.
     pub eye: Option<Eye>,
+    /// What monitors show of the robot.
+    pub visual: Option<Arc<crate::monitor::scene::RobotTemplate>>,
 }
 
 impl Agent {
@@ -96,6 +98,7 @@ impl Agent {
             say: None,
             ears: Ears::default(),
             eye: None,
+            visual: None,
         }
     }
 

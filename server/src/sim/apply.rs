@@ -65,6 +65,7 @@ impl Sim {
             agents,
             teams,
             spawn_slots,
+            models,
             ..
         } = self;
         for a in agents.values_mut() {
@@ -76,6 +77,7 @@ impl Sim {
                         spawn_slots.insert(slot);
                         a.spawn_slot = Some(slot);
                         a.robot = Some(robot);
+                        a.visual = models.visual(&model);
                     }
                     Err(e) => {
                         a.warn(format_args!("robot could not be built: {e}"));

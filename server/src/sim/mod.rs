@@ -18,6 +18,7 @@
 
 mod agent;
 mod apply;
+mod feed;
 pub mod hear;
 mod models;
 mod pacing;
@@ -40,7 +41,7 @@ use tracing::{debug, info, warn};
 pub use agent::{Agent, WARNING_LIMIT};
 
 use crate::config::Config;
-use crate::net::{ClientId, ClientKind, Event, Outbox};
+use crate::net::{ClientId, ClientKind, Event};
 use crate::world::World;
 use models::Models;
 use pacing::Pacer;
@@ -85,11 +86,7 @@ impl From<&Config> for SimConfig {
     }
 }
 
-/// A connected monitor (trainer commands only for now).
-#[derive(Debug)]
-struct Monitor {
-    outbox: Outbox,
-}
+use crate::monitor::{Feed, MonitorClient as Monitor};
 
 /// Counters the loop keeps (returned when it stops).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -114,6 +111,7 @@ pub struct Sim {
     ground_truth_all: bool,
     pacer: Pacer,
     sight: vision::Sight,
+    feed: Feed,
     stats: SimStats,
     stop: bool,
 }
@@ -134,6 +132,7 @@ impl Sim {
             ground_truth_all: cfg.ground_truth,
             pacer: Pacer::new(),
             sight: vision::Sight::new(cfg.vision),
+            feed: Feed::new(),
             stats: SimStats::default(),
             stop: false,
         }
@@ -165,6 +164,9 @@ impl Sim {
         self.world.step();
         self.stats.cycles += 1;
         self.sense();
+        if self.stats.cycles % feed::MONITOR_INTERVAL == 0 {
+            self.update_monitors(None);
+        }
         true
     }
 
@@ -273,7 +275,9 @@ impl Sim {
                 outbox,
             } => {
                 debug!("monitor {client} ({peer}) connected");
-                self.monitors.insert(client, Monitor { outbox });
+                self.monitors.insert(client, Monitor::new(outbox));
+                // The full state goes out at once: an idle server may not cycle for a while.
+                self.update_monitors(Some(client));
             }
             Event::Agent { client, commands } => {
                 let Some(a) = self.agents.get_mut(&client) else {
@@ -292,8 +296,14 @@ impl Sim {
                 }
             }
             Event::Trainer { client, commands } => {
-                if let Some(m) = self.monitors.get(&client) {
+                if let Some(m) = self.monitors.get_mut(&client) {
                     m.outbox.handled();
+                    if commands
+                        .iter()
+                        .any(|c| matches!(c, TrainerCommand::RequestFullState))
+                    {
+                        m.stream.request_full();
+                    }
                     // killsim acts at once: an idle server runs no apply phase.
                     if commands
                         .iter()

@@ -6,6 +6,8 @@ use std::sync::Arc;
 
 use smol_str::SmolStr;
 use spark_rsg::{PhysicsView, SearchPath};
+
+use crate::monitor::scene::RobotTemplate;
 use tracing::warn;
 
 /// Distinct (file, parameters) pairs kept; more are loaded but not cached, so a client
@@ -16,6 +18,8 @@ const CACHE_LIMIT: usize = 32;
 #[derive(Debug, Default)]
 pub struct Models {
     cache: BTreeMap<(SmolStr, Vec<SmolStr>), Arc<PhysicsView>>,
+    /// What monitors show of each cached model, by the model's address.
+    visuals: Vec<(Arc<PhysicsView>, Arc<RobotTemplate>)>,
 }
 
 impl Models {
@@ -41,16 +45,28 @@ impl Models {
             return Ok(Arc::clone(m));
         }
         let args: Vec<String> = params.iter().map(|p| p.to_string()).collect();
-        let view =
-            spark_rsg::load_robot(&SearchPath::new(), path, &args).map_err(|e| e.to_string())?;
+        let scene =
+            spark_rsg::load_scene(&SearchPath::new(), path, &args).map_err(|e| e.to_string())?;
+        let view = PhysicsView::from_scene(&scene);
         if view.joints.is_empty() {
             return Err("the scene has no joints (not a robot)".into());
         }
         let model = Arc::new(view);
         if self.cache.len() < CACHE_LIMIT {
             self.cache.insert(key, Arc::clone(&model));
+            let visual = Arc::new(RobotTemplate::new(&scene, &model));
+            self.visuals.push((Arc::clone(&model), visual));
         }
         Ok(model)
+    }
+
+    /// The monitor view of a model [`Models::load`] returned (`None` for a model loaded past
+    /// the cache limit: such a robot is simulated but not shown).
+    pub fn visual(&self, model: &Arc<PhysicsView>) -> Option<Arc<RobotTemplate>> {
+        self.visuals
+            .iter()
+            .find(|(m, _)| Arc::ptr_eq(m, model))
+            .map(|(_, v)| Arc::clone(v))
     }
 }
 

@@ -1,0 +1,181 @@
+//! The monitor stream (port 3200, §6.1): a full state on connect and whenever the scene's
+//! structure changes or a monitor asks, partial updates every second cycle in between.
+//!
+//! [`scene`] turns the field and robot `.rsg` scenes into monitor nodes, [`stream`] keeps what
+//! each monitor was last sent, [`game`] writes the game-state predicates. [`Feed`] ties them
+//! together for the simulation: it builds the scene once per update and offers each monitor
+//! its message without waiting; a monitor whose queue is full misses that update, and its next
+//! partial update is computed against what it really has.
+
+pub mod game;
+pub mod scene;
+pub mod stream;
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use bytes::Bytes;
+use spark_protocol::agent::Side;
+use spark_protocol::monitor::Node;
+use tracing::{debug, warn};
+
+use crate::net::{Delivery, Outbox};
+use crate::world::{RobotId, World};
+use game::GameView;
+use scene::RobotTemplate;
+use stream::{Frame, MonitorStream};
+
+/// One robot as the monitor shows it.
+#[derive(Debug, Clone)]
+pub struct RobotEntry {
+    /// The robot in the world.
+    pub robot: RobotId,
+    /// Its visual subtree.
+    pub template: Arc<RobotTemplate>,
+    /// Team and number after init.
+    pub registration: Option<(Side, i64)>,
+}
+
+/// A connected monitor: where its messages go and what it has been sent.
+#[derive(Debug)]
+pub struct MonitorClient {
+    /// Its send queue.
+    pub outbox: Outbox,
+    /// Its delta state.
+    pub stream: MonitorStream,
+    /// Updates missed because its queue was full (logged once per episode).
+    pub dropped: u64,
+    dropping: bool,
+}
+
+impl MonitorClient {
+    /// A monitor that has been sent nothing yet.
+    pub fn new(outbox: Outbox) -> MonitorClient {
+        MonitorClient {
+            outbox,
+            stream: MonitorStream::new(),
+            dropped: 0,
+            dropping: false,
+        }
+    }
+}
+
+/// Sizes and cost of the last update, for the log and the benchmarks.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct UpdateStats {
+    /// Bytes of the last full state written.
+    pub full_bytes: usize,
+    /// Bytes of the last partial update written.
+    pub partial_bytes: usize,
+    /// Wall time of the last update (scene and every monitor's message), µs.
+    pub micros: f64,
+}
+
+/// The scene side of the monitor port.
+#[derive(Debug)]
+pub struct Feed {
+    field: Vec<Node>,
+    structure: u64,
+    key: Vec<(RobotId, usize, Option<(Side, i64)>)>,
+    buffer: String,
+    /// Figures of the last update.
+    pub stats: UpdateStats,
+}
+
+impl Default for Feed {
+    fn default() -> Self {
+        Feed::new()
+    }
+}
+
+impl Feed {
+    /// Loads the built-in soccer field (its static part is built once).
+    pub fn new() -> Feed {
+        let field = match spark_rsg::load_scene(
+            &spark_rsg::SearchPath::new(),
+            spark_rsg::SOCCER_FIELD,
+            &[],
+        ) {
+            Ok(s) => scene::field(&s),
+            Err(e) => {
+                warn!("cannot load the soccer field for monitors: {e}");
+                Vec::new()
+            }
+        };
+        Feed {
+            field,
+            structure: 0,
+            key: Vec::new(),
+            buffer: String::new(),
+            stats: UpdateStats::default(),
+        }
+    }
+
+    /// The whole scene now: the field, then each robot as a top-level node.
+    pub fn scene(&self, world: &World, robots: &[RobotEntry]) -> Vec<Node> {
+        let mut nodes = self.field.clone();
+        for r in robots {
+            let locals = r.template.locals(world, r.robot);
+            nodes.push(r.template.node(&locals, r.registration));
+        }
+        nodes
+    }
+
+    /// Sends this update to `monitors`: each gets a full state or a partial update.
+    pub fn update<'a>(
+        &mut self,
+        world: &World,
+        robots: &[RobotEntry],
+        game: &GameView,
+        monitors: impl Iterator<Item = (&'a u64, &'a mut MonitorClient)>,
+    ) {
+        let start = Instant::now();
+        let key: Vec<_> = robots
+            .iter()
+            .map(|r| (r.robot, Arc::as_ptr(&r.template) as usize, r.registration))
+            .collect();
+        if key != self.key {
+            self.key = key;
+            self.structure += 1;
+        }
+        let scene = self.scene(world, robots);
+        let frame = Frame {
+            structure: self.structure,
+            game,
+            scene: &scene,
+        };
+        for (id, m) in monitors {
+            let pending = m.stream.next(&frame);
+            self.buffer.clear();
+            pending.message.write(&mut self.buffer);
+            let full = pending.message.is_full();
+            if full {
+                self.stats.full_bytes = self.buffer.len();
+            } else {
+                self.stats.partial_bytes = self.buffer.len();
+            }
+            match m
+                .outbox
+                .offer(Bytes::copy_from_slice(self.buffer.as_bytes()))
+            {
+                Delivery::Queued => {
+                    if m.dropping {
+                        debug!("monitor {id}: send queue drains again");
+                    }
+                    m.dropping = false;
+                    m.stream.delivered(pending);
+                }
+                Delivery::Dropped => {
+                    if !m.dropping {
+                        warn!("monitor {id}: send queue full, skipping updates until it drains");
+                    }
+                    m.dropping = true;
+                    m.dropped += 1;
+                }
+                // The close event removes it.
+                Delivery::Closed => {}
+            }
+        }
+        self.stats.micros = start.elapsed().as_secs_f64() * 1e6;
+    }
+}

@@ -68,6 +68,9 @@ pub(crate) struct JointInfo {
     pub(crate) kind: Kind,
     pub(crate) perceptor: Option<SmolStr>,
     pub(crate) effector: Option<String>,
+    /// `effector` packed by [`super::motor::name_key`] (0: none or too long), so the lookup
+    /// of every joint command every cycle compares one integer per joint instead of a string.
+    pub(crate) effector_key: u64,
     pub(crate) dofs: Vec<usize>,
 }
 
@@ -396,6 +399,7 @@ fn add_joint(
         kind,
         perceptor: joint.perceptor.as_deref().map(SmolStr::new),
         effector: joint.effector.clone(),
+        effector_key: joint.effector.as_deref().map_or(0, super::motor::name_key),
         dofs,
     };
     let pose_of = |phys: &PhysicsWorld, h: RigidBodyHandle| pose_from_r(phys.bodies[h].position());

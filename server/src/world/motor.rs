@@ -54,10 +54,17 @@ fn joint_dofs(
     effector: &str,
     kind: Kind,
 ) -> Result<(usize, Option<usize>), WorldError> {
+    let key = name_key(effector);
     let j = robot
         .joints
         .iter()
-        .find(|j| j.effector.as_deref() == Some(effector))
+        .find(|j| {
+            if key != 0 {
+                j.effector_key == key
+            } else {
+                j.effector.as_deref() == Some(effector)
+            }
+        })
         .ok_or_else(|| WorldError::UnknownEffector(effector.to_string()))?;
     if j.kind != kind {
         return Err(WorldError::WrongJointKind {
@@ -73,6 +80,19 @@ fn joint_dofs(
             kind: j.kind.name(),
         }),
     }
+}
+
+/// A name of at most 7 bytes as one integer: its bytes and, in the top byte, its length + 1,
+/// so equal keys mean equal names; 0 for a longer name (compared as a string instead).
+pub(crate) fn name_key(name: &str) -> u64 {
+    let b = name.as_bytes();
+    if b.len() > 7 {
+        return 0;
+    }
+    let mut bytes = [0u8; 8];
+    bytes[..b.len()].copy_from_slice(b);
+    bytes[7] = b.len() as u8 + 1;
+    u64::from_le_bytes(bytes)
 }
 
 fn command_dof(phys: &PhysicsWorld, robot: &mut Robot, d: usize, v: f64, guard: bool, eff: &str) {
@@ -155,5 +175,24 @@ pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64, h: f6
                 dv[a] = d as f32;
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::name_key;
+
+    #[test]
+    fn name_keys_are_injective_up_to_seven_bytes() {
+        let names = [
+            "", "a", "a\0", "he1", "he2", "lle1", "rle1", "lle10", "abcdefg",
+        ];
+        for (i, a) in names.iter().enumerate() {
+            assert_ne!(name_key(a), 0, "{a:?}");
+            for b in &names[i + 1..] {
+                assert_ne!(name_key(a), name_key(b), "{a:?} {b:?}");
+            }
+        }
+        assert_eq!(name_key("abcdefgh"), 0);
     }
 }

@@ -71,12 +71,15 @@ pub struct UpdateStats {
     pub micros: f64,
 }
 
+/// What decides the scene's structure: each robot, its model and its registration.
+type StructureKey = Vec<(RobotId, usize, Option<(Side, i64)>)>;
+
 /// The scene side of the monitor port.
 #[derive(Debug)]
 pub struct Feed {
     field: Vec<Node>,
     structure: u64,
-    key: Vec<(RobotId, usize, Option<(Side, i64)>)>,
+    key: StructureKey,
     buffer: String,
     /// Figures of the last update.
     pub stats: UpdateStats,
@@ -130,7 +133,7 @@ impl Feed {
         monitors: impl Iterator<Item = (&'a u64, &'a mut MonitorClient)>,
     ) {
         let start = Instant::now();
-        let key: Vec<_> = robots
+        let key: StructureKey = robots
             .iter()
             .map(|r| (r.robot, Arc::as_ptr(&r.template) as usize, r.registration))
             .collect();

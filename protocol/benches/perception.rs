@@ -109,6 +109,14 @@ fn bench(c: &mut Criterion) {
             black_box(out.len())
         })
     });
+    let mut bytes: Vec<u8> = Vec::with_capacity(4096);
+    group.bench_function("format_bytes", |b| {
+        b.iter(|| {
+            bytes.clear();
+            black_box(&perception).write_bytes(&mut bytes);
+            black_box(bytes.len())
+        })
+    });
     group.bench_function("sexp_tape_only", |b| {
         b.iter(|| {
             spark_protocol::Document::parse(black_box(&text))

@@ -127,12 +127,46 @@ pub fn parse_i64(text: &str) -> Option<i64> {
     text.parse::<i64>().ok()
 }
 
+/// Where the number writers append: a `String`, or a byte buffer such as the frame about to go
+/// on the wire (appending bytes skips the per-character UTF-8 work of `String::push`).
+pub trait Sink {
+    /// Appends one ASCII byte.
+    fn push_ascii(&mut self, byte: u8);
+    /// Appends text.
+    fn push_text(&mut self, text: &str);
+}
+
+impl Sink for String {
+    #[inline]
+    fn push_ascii(&mut self, byte: u8) {
+        self.push(char::from(byte));
+    }
+
+    #[inline]
+    fn push_text(&mut self, text: &str) {
+        self.push_str(text);
+    }
+}
+
+impl Sink for Vec<u8> {
+    #[inline]
+    fn push_ascii(&mut self, byte: u8) {
+        self.push(byte);
+    }
+
+    #[inline]
+    fn push_text(&mut self, text: &str) {
+        self.extend_from_slice(text.as_bytes());
+    }
+}
+
 /// Appends `value` formatted as C's `printf("%.2f", value)`.
 ///
 /// Non-finite values print as C does on Linux (`nan`, `-nan`, `inf`, `-inf`); Spark-RS never
 /// sends them, but a writer must not panic on them.
 #[inline]
-pub fn write_f2(out: &mut String, value: f64) {
+#[doc(alias = "printf")]
+pub fn write_f2<S: Sink + ?Sized>(out: &mut S, value: f64) {
     if !value.is_finite() {
         write_non_finite(out, value);
         return;
@@ -151,39 +185,41 @@ pub fn write_f2(out: &mut String, value: f64) {
         if (remainder - 0.5).abs() > scaled * 1.2e-16 + 1e-12 {
             let hundredths = whole + u64::from(remainder > 0.5);
             if negative {
-                out.push('-');
+                out.push_ascii(b'-');
             }
             push_whole(out, hundredths / 100);
-            out.push('.');
+            out.push_ascii(b'.');
             push_pair(out, (hundredths % 100) as usize);
             return;
         }
     }
     // Rust's precision formatting rounds the exact binary value half to even, as glibc does
     // (checked against the C library by a property test).
-    let _ = write!(out, "{value:.2}");
+    let mut exact = String::with_capacity(24);
+    let _ = write!(exact, "{value:.2}");
+    out.push_text(&exact);
 }
 
 /// Two decimal digits, `n < 100`.
 #[inline]
-fn push_pair(out: &mut String, n: usize) {
-    out.push(char::from(DIGIT_PAIRS[2 * n]));
-    out.push(char::from(DIGIT_PAIRS[2 * n + 1]));
+fn push_pair<S: Sink + ?Sized>(out: &mut S, n: usize) {
+    out.push_ascii(DIGIT_PAIRS[2 * n]);
+    out.push_ascii(DIGIT_PAIRS[2 * n + 1]);
 }
 
 /// A non-negative integer; the short cases (almost every angle and distance) without a loop.
 #[inline]
-fn push_whole(out: &mut String, n: u64) {
+fn push_whole<S: Sink + ?Sized>(out: &mut S, n: u64) {
     match n {
-        0..=9 => out.push(char::from(b'0' + n as u8)),
+        0..=9 => out.push_ascii(b'0' + n as u8),
         10..=99 => push_pair(out, n as usize),
         100..=999 => {
-            out.push(char::from(b'0' + (n / 100) as u8));
+            out.push_ascii(b'0' + (n / 100) as u8);
             push_pair(out, (n % 100) as usize);
         }
         _ => {
             let mut buf = itoa_buf();
-            out.push_str(format_u64(&mut buf, n));
+            out.push_text(format_u64(&mut buf, n));
         }
     }
 }
@@ -191,13 +227,13 @@ fn push_whole(out: &mut String, n: u64) {
 /// Appends `value` formatted as a default C++ `ostream` does (`%g`: 6 significant digits,
 /// trailing zeros removed, exponent form below 1e-4 and from 1e6 on, at least two exponent
 /// digits).
-pub fn write_g6(out: &mut String, value: f64) {
+pub fn write_g6<S: Sink + ?Sized>(out: &mut S, value: f64) {
     if !value.is_finite() {
         write_non_finite(out, value);
         return;
     }
     if value == 0.0 {
-        out.push_str(if value.is_sign_negative() { "-0" } else { "0" });
+        out.push_text(if value.is_sign_negative() { "-0" } else { "0" });
         return;
     }
     // Round to 6 significant digits exactly, then lay the digits out by %g's rule.
@@ -213,63 +249,65 @@ pub fn write_g6(out: &mut String, value: f64) {
     };
     let digits: String = mantissa.chars().filter(char::is_ascii_digit).collect();
     if negative {
-        out.push('-');
+        out.push_ascii(b'-');
     }
     if (-4..6).contains(&exponent) {
         if exponent < 0 {
-            out.push_str("0.");
+            out.push_text("0.");
             for _ in 0..(-exponent - 1) {
-                out.push('0');
+                out.push_ascii(b'0');
             }
-            out.push_str(digits.trim_end_matches('0'));
+            out.push_text(digits.trim_end_matches('0'));
         } else {
             let int_len = (exponent + 1) as usize;
             let (int_part, frac_part) = digits.split_at(int_len.min(digits.len()));
-            out.push_str(int_part);
+            out.push_text(int_part);
             let frac = frac_part.trim_end_matches('0');
             if !frac.is_empty() {
-                out.push('.');
-                out.push_str(frac);
+                out.push_ascii(b'.');
+                out.push_text(frac);
             }
         }
     } else {
         let (first, rest) = digits.split_at(1);
-        out.push_str(first);
+        out.push_text(first);
         let rest = rest.trim_end_matches('0');
         if !rest.is_empty() {
-            out.push('.');
-            out.push_str(rest);
+            out.push_ascii(b'.');
+            out.push_text(rest);
         }
+        let mut exp = String::with_capacity(6);
         let _ = write!(
-            out,
+            exp,
             "e{}{:02}",
             if exponent < 0 { '-' } else { '+' },
             exponent.unsigned_abs()
         );
+        out.push_text(&exp);
     }
 }
 
-fn write_non_finite(out: &mut String, value: f64) {
+fn write_non_finite<S: Sink + ?Sized>(out: &mut S, value: f64) {
     if value.is_nan() {
-        out.push_str(if value.is_sign_negative() {
+        out.push_text(if value.is_sign_negative() {
             "-nan"
         } else {
             "nan"
         });
     } else if value > 0.0 {
-        out.push_str("inf");
+        out.push_text("inf");
     } else {
-        out.push_str("-inf");
+        out.push_text("-inf");
     }
 }
 
 /// Appends an integer in decimal.
-pub fn write_i64(out: &mut String, value: i64) {
+pub fn write_i64<S: Sink + ?Sized>(out: &mut S, value: i64) {
     if value < 0 {
-        out.push('-');
+        out.push_ascii(b'-');
     }
     let mut buf = itoa_buf();
-    out.push_str(format_u64(&mut buf, value.unsigned_abs()));
+    out.push_text(format_u64(&mut buf, value.unsigned_abs()));
 }
 
 fn itoa_buf() -> [u8; 20] {

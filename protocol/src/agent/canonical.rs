@@ -25,12 +25,14 @@ use super::vision::{Polar, Seen, SeenPlayer, Vision};
 type Step<'a, T> = Option<(&'a str, T)>;
 
 /// A fixed piece of SimSpark's layout, such as `") (ax "`.
+#[inline(always)]
 fn lit<'a>(input: &'a str, text: &'static str) -> Option<&'a str> {
     input.strip_prefix(text)
 }
 
 /// An atom: bytes up to a space, a parenthesis or a quote. The scan runs over bytes; every
 /// delimiter is ASCII, so the split always falls on a character boundary of the `str`.
+#[inline(always)]
 fn word(input: &str) -> Step<'_, &str> {
     let parsed: IResult<&[u8], &[u8]> =
         take_till1(|b: u8| matches!(b, b' ' | b'(' | b')' | b'"' | b'\t' | b'\n' | b'\r' | 0))
@@ -40,9 +42,45 @@ fn word(input: &str) -> Step<'_, &str> {
     Some((rest, word))
 }
 
-/// A number ended by a delimiter. Plain decimals are read in the same pass that finds their
-/// end; anything else (an exponent, many digits) is cut out as an atom and fully parsed.
+/// A number ended by a delimiter. SimSpark's own `%.2f` numbers (`[-]digits.dd`, nearly every
+/// number a perception holds) are read in one tight pass; anything else (an exponent, more
+/// decimals) is cut out as an atom and fully parsed.
 fn number(input: &str) -> Step<'_, f64> {
+    let bytes = input.as_bytes();
+    let negative = bytes.first() == Some(&b'-');
+    let start = usize::from(negative);
+    let mut i = start;
+    let mut whole: u64 = 0;
+    while let Some(&b) = bytes.get(i) {
+        let digit = b.wrapping_sub(b'0');
+        if digit > 9 {
+            break;
+        }
+        whole = whole * 10 + u64::from(digit);
+        i += 1;
+        if i - start > 13 {
+            return number_slow(input);
+        }
+    }
+    if i > start {
+        if let (Some(b'.'), Some(&d1), Some(&d2)) =
+            (bytes.get(i), bytes.get(i + 1), bytes.get(i + 2))
+        {
+            let (d1, d2) = (d1.wrapping_sub(b'0'), d2.wrapping_sub(b'0'));
+            if d1 <= 9 && d2 <= 9 && matches!(bytes.get(i + 3), Some(b' ' | b')') | None) {
+                // Exact integers over an exact power of ten: the correctly rounded value, as
+                // `parse_f64` computes it.
+                let cents = whole * 100 + u64::from(d1) * 10 + u64::from(d2);
+                let value = cents as f64 / 100.0;
+                let rest = input.get(i + 3..)?;
+                return Some((rest, if negative { -value } else { value }));
+            }
+        }
+    }
+    number_slow(input)
+}
+
+fn number_slow(input: &str) -> Step<'_, f64> {
     if let Some((value, len)) = parse_decimal_prefix(input.as_bytes()) {
         if matches!(input.as_bytes().get(len), Some(b' ' | b')') | None) {
             return Some((input.get(len..)?, value));
@@ -58,6 +96,7 @@ fn integer(input: &str) -> Step<'_, i64> {
 }
 
 /// `X Y Z` separated by single spaces.
+#[inline(always)]
 fn vector3(input: &str) -> Step<'_, [f64; 3]> {
     let (input, x) = number(input)?;
     let (input, y) = number(lit(input, " ")?)?;
@@ -66,6 +105,7 @@ fn vector3(input: &str) -> Step<'_, [f64; 3]> {
 }
 
 /// `(pol D H V)`.
+#[inline(always)]
 fn polar(input: &str) -> Step<'_, Polar> {
     let (input, [distance, horizontal, vertical]) = vector3(lit(input, "(pol ")?)?;
     Some((
@@ -79,6 +119,7 @@ fn polar(input: &str) -> Step<'_, Polar> {
 }
 
 /// `(n NAME)`.
+#[inline(always)]
 fn sensor_name(input: &str) -> Step<'_, SmolStr> {
     let (input, name) = word(lit(input, "(n ")?)?;
     Some((lit(input, ")")?, SmolStr::new(name)))

@@ -8,8 +8,6 @@ use crate::decode::{atom, field_value, finish, integer, next, number};
 use crate::error::ParseError;
 use crate::sexp::{Document, Expr, Sexp};
 
-use super::write_sexp;
-
 /// One effector command.
 ///
 /// The enum is open: later protocol extensions become new variants, and anything this crate
@@ -166,7 +164,9 @@ impl Command {
             }
             Command::Syn => out.push_str("(syn)"),
             Command::Pass => out.push_str("(pass)"),
-            Command::Unknown(sexp) => write_sexp(out, sexp),
+            Command::Unknown(sexp) => {
+                let _ = write!(out, "{sexp}");
+            }
         }
     }
 

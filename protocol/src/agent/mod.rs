@@ -20,7 +20,6 @@ pub use vision::{Polar, Seen, SeenPlayer, Vision};
 use crate::sexp::Sexp;
 
 /// Writes a generic expression kept from a message back out.
-fn write_sexp(out: &mut String, sexp: &Sexp) {
-    use std::fmt::Write as _;
-    let _ = write!(out, "{sexp}");
+fn write_sexp(out: &mut Vec<u8>, sexp: &Sexp) {
+    out.extend_from_slice(sexp.to_string().as_bytes());
 }

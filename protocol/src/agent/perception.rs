@@ -182,6 +182,16 @@ impl Perception {
 
     /// Appends the message in SimSpark's exact layout.
     pub fn write(&self, out: &mut String) {
+        let mut bytes = std::mem::take(out).into_bytes();
+        self.write_bytes(&mut bytes);
+        // Everything written is either ASCII or copied from `str`s, so this never fails.
+        *out = String::from_utf8(bytes)
+            .unwrap_or_else(|e| String::from_utf8_lossy(e.as_bytes()).into_owned());
+    }
+
+    /// Appends the message in SimSpark's exact layout to a byte buffer (what goes on the wire;
+    /// faster than [`Perception::write`], which checks the text it built).
+    pub fn write_bytes(&self, out: &mut Vec<u8>) {
         for p in &self.percepts {
             super::write::write_percept(out, p);
         }

@@ -102,74 +102,74 @@ impl Vision {
         Ok(Vision { items })
     }
 
-    pub(super) fn write(&self, out: &mut String) {
-        out.push_str("(See ");
+    pub(super) fn write(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(b"(See ");
         for (i, item) in self.items.iter().enumerate() {
             if i > 0 {
-                out.push(' ');
+                out.push(b' ');
             }
             match item {
                 Seen::Object { name, pol } => {
-                    out.push('(');
-                    out.push_str(name);
-                    out.push(' ');
+                    out.push(b'(');
+                    out.extend_from_slice(name.as_bytes());
+                    out.push(b' ');
                     write_pol(out, pol);
-                    out.push(')');
+                    out.push(b')');
                 }
                 Seen::Player(p) => {
-                    out.push_str("(P (team ");
-                    out.push_str(&p.team);
-                    out.push_str(") (id ");
+                    out.extend_from_slice(b"(P (team ");
+                    out.extend_from_slice(p.team.as_bytes());
+                    out.extend_from_slice(b") (id ");
                     write_i64(out, p.id);
-                    out.push(')');
+                    out.push(b')');
                     for (part, pol) in &p.parts {
-                        out.push_str(" (");
-                        out.push_str(part);
-                        out.push(' ');
+                        out.extend_from_slice(b" (");
+                        out.extend_from_slice(part.as_bytes());
+                        out.push(b' ');
                         write_pol(out, pol);
-                        out.push(')');
+                        out.push(b')');
                     }
-                    out.push(')');
+                    out.push(b')');
                 }
                 Seen::Line(a, b) => {
-                    out.push_str("(L ");
+                    out.extend_from_slice(b"(L ");
                     write_pol(out, a);
-                    out.push(' ');
+                    out.push(b' ');
                     write_pol(out, b);
-                    out.push(')');
+                    out.push(b')');
                 }
                 Seen::MyPos(p) => write_vec3(out, "mypos", p),
                 Seen::BallPos(p) => write_vec3(out, "ballpos", p),
                 Seen::MyOrien(deg) => {
-                    out.push_str("(myorien ");
+                    out.extend_from_slice(b"(myorien ");
                     write_f2(out, *deg);
-                    out.push(')');
+                    out.push(b')');
                 }
                 Seen::Other(sexp) => write_sexp(out, sexp),
             }
         }
-        out.push(')');
+        out.push(b')');
     }
 }
 
-fn write_pol(out: &mut String, pol: &Polar) {
-    out.push_str("(pol ");
+fn write_pol(out: &mut Vec<u8>, pol: &Polar) {
+    out.extend_from_slice(b"(pol ");
     write_f2(out, pol.distance);
-    out.push(' ');
+    out.push(b' ');
     write_f2(out, pol.horizontal);
-    out.push(' ');
+    out.push(b' ');
     write_f2(out, pol.vertical);
-    out.push(')');
+    out.push(b')');
 }
 
-fn write_vec3(out: &mut String, name: &str, v: &[f64; 3]) {
-    out.push('(');
-    out.push_str(name);
+fn write_vec3(out: &mut Vec<u8>, name: &str, v: &[f64; 3]) {
+    out.push(b'(');
+    out.extend_from_slice(name.as_bytes());
     for x in v {
-        out.push(' ');
+        out.push(b' ');
         write_f2(out, *x);
     }
-    out.push(')');
+    out.push(b')');
 }
 
 fn parse_pol(e: Expr<'_, '_>) -> Result<Polar, ParseError> {

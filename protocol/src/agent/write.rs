@@ -6,151 +6,151 @@ use crate::number::{write_f2, write_i64};
 use super::perception::{GameState, Percept, Speaker, Vector3Sensor};
 use super::write_sexp;
 
-fn write_vec(out: &mut String, v: &[f64]) {
+fn write_vec(out: &mut Vec<u8>, v: &[f64]) {
     for x in v {
-        out.push(' ');
+        out.push(b' ');
         write_f2(out, *x);
     }
 }
 
-fn write_sensor(out: &mut String, tag: &str, key: &str, s: &Vector3Sensor) {
-    out.push('(');
-    out.push_str(tag);
-    out.push_str(" (n ");
-    out.push_str(&s.name);
-    out.push_str(") (");
-    out.push_str(key);
+fn write_sensor(out: &mut Vec<u8>, tag: &str, key: &str, s: &Vector3Sensor) {
+    out.push(b'(');
+    out.extend_from_slice(tag.as_bytes());
+    out.extend_from_slice(b" (n ");
+    out.extend_from_slice(s.name.as_bytes());
+    out.extend_from_slice(b") (");
+    out.extend_from_slice(key.as_bytes());
     write_vec(out, &s.value);
-    out.push_str("))");
+    out.extend_from_slice(b"))");
 }
 
 /// Appends one percept.
-pub(super) fn write_percept(out: &mut String, p: &Percept) {
+pub(super) fn write_percept(out: &mut Vec<u8>, p: &Percept) {
     match p {
         Percept::Time(t) => {
-            out.push_str("(time (now ");
+            out.extend_from_slice(b"(time (now ");
             write_f2(out, *t);
-            out.push_str("))");
+            out.extend_from_slice(b"))");
         }
         Percept::GameState(gs) => write_game_state(out, gs),
         Percept::Hear(h) => {
-            out.push_str("(hear ");
+            out.extend_from_slice(b"(hear ");
             if let Some(team) = &h.team {
-                out.push_str(team);
-                out.push(' ');
+                out.extend_from_slice(team.as_bytes());
+                out.push(b' ');
             }
             write_f2(out, h.time);
-            out.push(' ');
+            out.push(b' ');
             match h.speaker {
-                Speaker::Myself => out.push_str("self"),
+                Speaker::Myself => out.extend_from_slice(b"self"),
                 Speaker::Direction(d) => write_f2(out, d),
             }
-            out.push(' ');
-            out.push_str(&h.message);
-            out.push(')');
+            out.push(b' ');
+            out.extend_from_slice(h.message.as_bytes());
+            out.push(b')');
         }
         Percept::Gyro(s) => write_sensor(out, "GYR", "rt", s),
         Percept::Accelerometer(s) => write_sensor(out, "ACC", "a", s),
         Percept::HingeJoint(j) => {
-            out.push_str("(HJ (n ");
-            out.push_str(&j.name);
-            out.push_str(") (ax ");
+            out.extend_from_slice(b"(HJ (n ");
+            out.extend_from_slice(j.name.as_bytes());
+            out.extend_from_slice(b") (ax ");
             write_f2(out, j.angle);
-            out.push_str("))");
+            out.extend_from_slice(b"))");
         }
         Percept::UniversalJoint(j) => {
-            out.push_str("(UJ (n ");
-            out.push_str(&j.name);
-            out.push_str(") (ax1 ");
+            out.extend_from_slice(b"(UJ (n ");
+            out.extend_from_slice(j.name.as_bytes());
+            out.extend_from_slice(b") (ax1 ");
             write_f2(out, j.angle1);
-            out.push_str(") (ax2 ");
+            out.extend_from_slice(b") (ax2 ");
             write_f2(out, j.angle2);
-            out.push_str("))");
+            out.extend_from_slice(b"))");
         }
         Percept::ForceResistance(f) => {
-            out.push_str("(FRP (n ");
-            out.push_str(&f.name);
-            out.push_str(") (c");
+            out.extend_from_slice(b"(FRP (n ");
+            out.extend_from_slice(f.name.as_bytes());
+            out.extend_from_slice(b") (c");
             write_vec(out, &f.point);
-            out.push_str(") (f");
+            out.extend_from_slice(b") (f");
             write_vec(out, &f.force);
-            out.push_str("))");
+            out.extend_from_slice(b"))");
         }
         Percept::Vision(v) => v.write(out),
         Percept::AgentState(s) => {
-            out.push_str("(AgentState ");
+            out.extend_from_slice(b"(AgentState ");
             let mut first = true;
-            let mut sep = |out: &mut String| {
+            let mut sep = |out: &mut Vec<u8>| {
                 if !first {
-                    out.push(' ');
+                    out.push(b' ');
                 }
                 first = false;
             };
             if let Some(pt) = &s.pan_tilt {
                 sep(out);
-                out.push_str("(pan_tilt");
+                out.extend_from_slice(b"(pan_tilt");
                 write_vec(out, pt);
-                out.push(')');
+                out.push(b')');
             }
             if let Some(b) = s.battery {
                 sep(out);
-                out.push_str("(battery ");
+                out.extend_from_slice(b"(battery ");
                 write_f2(out, b);
-                out.push(')');
+                out.push(b')');
             }
             if let Some(t) = s.temperature {
                 sep(out);
-                out.push_str("(temp ");
+                out.extend_from_slice(b"(temp ");
                 write_f2(out, t);
-                out.push(')');
+                out.push(b')');
             }
-            out.push(')');
+            out.push(b')');
         }
         Percept::Other(sexp) => write_sexp(out, sexp),
     }
 }
 
-fn write_game_state(out: &mut String, gs: &GameState) {
-    out.push_str("(GS ");
+fn write_game_state(out: &mut Vec<u8>, gs: &GameState) {
+    out.extend_from_slice(b"(GS ");
     let mut first = true;
-    let mut item = |out: &mut String, key: &str| {
+    let mut item = |out: &mut Vec<u8>, key: &str| {
         if !first {
-            out.push(' ');
+            out.push(b' ');
         }
         first = false;
-        out.push('(');
-        out.push_str(key);
-        out.push(' ');
+        out.push(b'(');
+        out.extend_from_slice(key.as_bytes());
+        out.push(b' ');
     };
     if let Some(unum) = gs.unum {
         item(out, "unum");
         write_i64(out, unum);
-        out.push(')');
+        out.push(b')');
     }
     if let Some(team) = gs.team {
         item(out, "team");
-        out.push_str(team.name());
-        out.push(')');
+        out.extend_from_slice(team.name().as_bytes());
+        out.push(b')');
     }
     if let Some(sl) = gs.score_left {
         item(out, "sl");
         write_i64(out, sl);
-        out.push(')');
+        out.push(b')');
     }
     if let Some(sr) = gs.score_right {
         item(out, "sr");
         write_i64(out, sr);
-        out.push(')');
+        out.push(b')');
     }
     if let Some(t) = gs.time {
         item(out, "t");
         write_f2(out, t);
-        out.push(')');
+        out.push(b')');
     }
     if let Some(pm) = gs.play_mode {
         item(out, "pm");
-        out.push_str(pm.name());
-        out.push(')');
+        out.extend_from_slice(pm.name().as_bytes());
+        out.push(b')');
     }
-    out.push(')');
+    out.push(b')');
 }

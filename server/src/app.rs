@@ -3,9 +3,10 @@
 
 use std::io::Write as _;
 use std::net::SocketAddr;
+use std::sync::Arc;
 
 use crate::config::Config;
-use crate::net::{Listeners, NetConfig};
+use crate::net::{Doorbell, Listeners, NetConfig};
 use crate::sim::{Sim, SimConfig, SimStats};
 use crate::world::World;
 
@@ -61,18 +62,23 @@ pub fn run(config: &Config, world: World) -> Result<SimStats, StartError> {
         .map_err(bind_error)?;
     let (agent, monitor) = listeners.local_addrs().map_err(bind_error)?;
     let (events_tx, events_rx) = std::sync::mpsc::channel();
+    let bell = Doorbell::new();
     let net = NetConfig {
         send_queue: config.send_queue,
         max_frame_len: config.max_frame_len,
     };
     {
         let _guard = runtime.enter();
-        listeners.serve(events_tx, net);
+        listeners.serve(events_tx, net, Arc::clone(&bell));
     }
     let sim_config = SimConfig::from(config);
     let sim = std::thread::Builder::new()
         .name("spark-sim".into())
-        .spawn(move || Sim::new(sim_config, world, events_rx).run())
+        .spawn(move || {
+            Sim::new(sim_config, world, events_rx)
+                .with_doorbell(bell)
+                .run()
+        })
         .map_err(StartError::Thread)?;
     let line = startup_line(agent, monitor, config);
     tracing::info!("{line}");

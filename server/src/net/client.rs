@@ -17,6 +17,7 @@ use tokio::sync::oneshot;
 use tokio_util::codec::FramedRead;
 use tracing::{debug, warn};
 
+use super::doorbell::{Doorbell, SyncFlag};
 use super::send::{SendQueue, write_loop};
 use super::{ClientId, ClientKind, Event, NetConfig, Outbox};
 use crate::sim::WARNING_LIMIT;
@@ -64,13 +65,15 @@ pub async fn run(
     peer: SocketAddr,
     events: Sender<Event>,
     cfg: NetConfig,
+    bell: Arc<Doorbell>,
 ) {
     // Perceptions are small and latency-bound: never let Nagle hold one back.
     let _ = stream.set_nodelay(true);
     let (rd, wr) = stream.into_split();
     let queue = SendQueue::new(wr, cfg.send_queue);
     let inflight = Arc::new(AtomicUsize::new(0));
-    let outbox = Outbox::socket(Arc::clone(&queue), Arc::clone(&inflight));
+    let sync = (kind == ClientKind::Agent).then(|| SyncFlag::new(Arc::clone(&bell)));
+    let outbox = Outbox::socket(Arc::clone(&queue), Arc::clone(&inflight), sync.clone());
     if events
         .send(Event::Connected {
             client: id,
@@ -82,6 +85,7 @@ pub async fn run(
     {
         return;
     }
+    bell.ring();
     let (stop_tx, stop_rx) = oneshot::channel();
     tokio::spawn(write_loop(queue, stop_tx));
     let mut conn = Conn {
@@ -90,8 +94,18 @@ pub async fn run(
         peer,
         warnings: 0,
     };
-    read_loop(&mut conn, rd, &events, &inflight, stop_rx, cfg).await;
+    read_loop(
+        &mut conn,
+        rd,
+        &events,
+        &inflight,
+        stop_rx,
+        cfg,
+        (&bell, sync.as_ref()),
+    )
+    .await;
     let _ = events.send(Event::Closed { client: id });
+    bell.ring();
 }
 
 async fn read_loop(
@@ -101,6 +115,7 @@ async fn read_loop(
     inflight: &AtomicUsize,
     mut stop: oneshot::Receiver<()>,
     cfg: NetConfig,
+    (bell, sync): (&Doorbell, Option<&SyncFlag>),
 ) {
     let mut frames = FramedRead::new(rd, FrameCodec::new(cfg.max_frame_len));
     loop {
@@ -146,9 +161,16 @@ async fn read_loop(
             ClientKind::Monitor => monitor_event(conn, &frame),
         };
         if let Some(event) = event {
+            let syn = matches!(&event, Event::Agent { commands, .. }
+                if commands.iter().any(|c| matches!(c, Command::Syn)));
             inflight.fetch_add(1, Ordering::AcqRel);
             if events.send(event).is_err() {
                 return;
+            }
+            // After the send, so the simulation finds the event when the ring wakes it.
+            match sync {
+                Some(s) => s.passed_on(syn),
+                None => bell.ring(),
             }
         }
     }

@@ -9,6 +9,7 @@ use spark_protocol::agent::Command;
 use spark_protocol::trainer::TrainerCommand;
 use tokio::sync::mpsc;
 
+use super::doorbell::SyncFlag;
 use super::send::SendQueue;
 
 /// A client's id: 1, 2, 3, ... over both ports, never reused (as in SimSpark, §1.4).
@@ -77,6 +78,8 @@ pub enum Delivery {
 pub struct Outbox {
     sink: Sink,
     inflight: Arc<AtomicUsize>,
+    /// Agents: the unanswered-perception flag behind the simulation's doorbell.
+    sync: Option<SyncFlag>,
 }
 
 #[derive(Debug)]
@@ -93,27 +96,47 @@ impl Outbox {
         Outbox {
             sink: Sink::Channel(tx),
             inflight,
+            sync: None,
         }
     }
 
-    /// Wraps a socket's send queue and an in-flight counter.
-    pub fn socket(queue: Arc<SendQueue>, inflight: Arc<AtomicUsize>) -> Self {
+    /// Wraps a socket's send queue, an in-flight counter and, for an agent, its sync flag.
+    pub fn socket(
+        queue: Arc<SendQueue>,
+        inflight: Arc<AtomicUsize>,
+        sync: Option<SyncFlag>,
+    ) -> Self {
         Outbox {
             sink: Sink::Socket(queue),
             inflight,
+            sync,
         }
     }
 
     /// Offers a whole message without waiting.
     pub fn offer(&self, message: Bytes) -> Delivery {
-        match &self.sink {
+        // Set before the write: the reply can come back before `offer` returns, and its
+        // `(syn)` must find the flag set or it would leave a stale count behind (and the
+        // last reply of a later cycle would not ring).
+        if let Some(s) = &self.sync {
+            s.sent();
+        }
+        let delivery = match &self.sink {
             Sink::Channel(tx) => match tx.try_send(message) {
                 Ok(()) => Delivery::Queued,
                 Err(mpsc::error::TrySendError::Full(_)) => Delivery::Dropped,
                 Err(mpsc::error::TrySendError::Closed(_)) => Delivery::Closed,
             },
             Sink::Socket(q) => q.offer(&message),
+        };
+        // A dropped perception is still owed an answer (the agent blocks the cycle as before);
+        // a closed connection owes nothing.
+        if let Some(s) = &self.sync
+            && delivery == Delivery::Closed
+        {
+            s.clear();
         }
+        delivery
     }
 
     /// Marks one received message as handled.
@@ -129,6 +152,9 @@ impl Drop for Outbox {
     fn drop(&mut self) {
         if let Sink::Socket(q) = &self.sink {
             q.release();
+        }
+        if let Some(s) = &self.sync {
+            s.clear();
         }
     }
 }

@@ -16,6 +16,7 @@
 //! per agent per cycle (`send.rs`).
 
 mod client;
+mod doorbell;
 mod event;
 mod send;
 
@@ -28,6 +29,7 @@ use std::time::Duration;
 use tokio::net::TcpListener;
 use tracing::warn;
 
+pub use doorbell::Doorbell;
 pub use event::{ClientId, ClientKind, Delivery, Event, Outbox};
 
 /// Settings of the network side.
@@ -62,22 +64,23 @@ impl Listeners {
         Ok((self.agent.local_addr()?, self.monitor.local_addr()?))
     }
 
-    /// Accepts clients on both ports for ever (call from inside the runtime).
-    pub fn serve(self, events: Sender<Event>, cfg: NetConfig) {
+    /// Accepts clients on both ports for ever (call from inside the runtime); every event
+    /// sent to the simulation is followed by a ring of `bell` unless it need not wake it.
+    pub fn serve(self, events: Sender<Event>, cfg: NetConfig, bell: Arc<Doorbell>) {
         let ids = Arc::new(AtomicU64::new(0));
         tokio::spawn(accept_loop(
             self.agent,
             ClientKind::Agent,
             events.clone(),
             cfg,
-            Arc::clone(&ids),
+            (Arc::clone(&ids), Arc::clone(&bell)),
         ));
         tokio::spawn(accept_loop(
             self.monitor,
             ClientKind::Monitor,
             events,
             cfg,
-            ids,
+            (ids, bell),
         ));
     }
 }
@@ -87,13 +90,21 @@ async fn accept_loop(
     kind: ClientKind,
     events: Sender<Event>,
     cfg: NetConfig,
-    ids: Arc<AtomicU64>,
+    (ids, bell): (Arc<AtomicU64>, Arc<Doorbell>),
 ) {
     loop {
         match listener.accept().await {
             Ok((stream, peer)) => {
                 let id = ids.fetch_add(1, Ordering::Relaxed) + 1;
-                tokio::spawn(client::run(id, kind, stream, peer, events.clone(), cfg));
+                tokio::spawn(client::run(
+                    id,
+                    kind,
+                    stream,
+                    peer,
+                    events.clone(),
+                    cfg,
+                    Arc::clone(&bell),
+                ));
             }
             Err(e) => {
                 // Out of descriptors and the like: wait a little instead of spinning.

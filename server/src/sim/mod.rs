@@ -30,7 +30,8 @@ mod trainer;
 pub mod vision;
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
 use std::time::{Duration, Instant};
 
 use spark_protocol::PlayMode;
@@ -41,7 +42,7 @@ use tracing::{debug, info, warn};
 pub use agent::{Agent, WARNING_LIMIT};
 
 use crate::config::Config;
-use crate::net::{ClientId, ClientKind, Event};
+use crate::net::{ClientId, ClientKind, Doorbell, Event};
 use crate::world::World;
 use models::Models;
 use pacing::Pacer;
@@ -112,6 +113,9 @@ pub struct Sim {
     pacer: Pacer,
     sight: vision::Sight,
     feed: Feed,
+    /// Rung by the network side when an event needs the loop (`net::Doorbell`); without
+    /// one the loop wakes for every event.
+    bell: Option<Arc<Doorbell>>,
     stats: SimStats,
     stop: bool,
 }
@@ -133,9 +137,17 @@ impl Sim {
             pacer: Pacer::new(),
             sight: vision::Sight::new(cfg.vision),
             feed: Feed::new(),
+            bell: None,
             stats: SimStats::default(),
             stop: false,
         }
+    }
+
+    /// Waits on `bell` instead of on every event: in sync mode the network side rings it only
+    /// for the reply that completes a cycle (and for everything that is not a `(syn)`).
+    pub fn with_doorbell(mut self, bell: Arc<Doorbell>) -> Self {
+        self.bell = Some(bell);
+        self
     }
 
     /// Runs until `(killsim)` or until every event sender is gone.
@@ -217,10 +229,22 @@ impl Sim {
                 (None, Some(d)) => d,
                 (Some(e), _) => e,
             };
-            match self
-                .events
-                .recv_timeout(until.saturating_duration_since(now))
-            {
+            let wait = until.saturating_duration_since(now);
+            if let Some(bell) = self.bell.clone() {
+                bell.wait(wait);
+                loop {
+                    match self.events.try_recv() {
+                        Ok(ev) => self.handle(ev),
+                        Err(TryRecvError::Empty) => break,
+                        Err(TryRecvError::Disconnected) => {
+                            self.stop = true;
+                            break;
+                        }
+                    }
+                }
+                continue;
+            }
+            match self.events.recv_timeout(wait) {
                 Ok(ev) => self.handle(ev),
                 Err(RecvTimeoutError::Timeout) => {}
                 Err(RecvTimeoutError::Disconnected) => self.stop = true,

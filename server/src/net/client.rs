@@ -10,7 +10,7 @@ use std::time::Duration;
 
 use futures::StreamExt;
 use spark_protocol::agent::Command;
-use spark_protocol::{FrameCodec, FrameError, trainer};
+use spark_protocol::{FrameCodec, FrameError, ParseError, trainer};
 use tokio::net::TcpStream;
 use tokio::net::tcp::OwnedReadHalf;
 use tokio::sync::oneshot;
@@ -189,27 +189,8 @@ fn snippet(frame: &[u8]) -> String {
 }
 
 fn agent_event(conn: &mut Conn, frame: &[u8]) -> Option<Event> {
-    let results = match Command::parse_message(frame) {
-        Ok(r) => r,
-        Err(e) => {
-            conn.warn(format_args!(
-                "malformed message ignored ({e}): {:?}",
-                snippet(frame)
-            ));
-            return None;
-        }
-    };
-    let mut commands = Vec::with_capacity(results.len());
-    for r in results {
-        match r {
-            Ok(c) => commands.push(c),
-            Err(e) => conn.warn(format_args!(
-                "command ignored ({e}) in {:?}",
-                snippet(frame)
-            )),
-        }
-    }
-    (!commands.is_empty()).then_some(Event::Agent {
+    let commands = valid_commands(conn, frame, Command::parse_message(frame), "command")?;
+    Some(Event::Agent {
         client: conn.id,
         commands,
     })
@@ -220,7 +201,23 @@ fn monitor_event(conn: &mut Conn, frame: &[u8]) -> Option<Event> {
         conn.warn(format_args!("message is not UTF-8, ignored"));
         return None;
     };
-    let results = match trainer::parse_commands(text) {
+    let parsed = trainer::parse_commands(text);
+    let commands = valid_commands(conn, frame, parsed, "trainer command")?;
+    Some(Event::Trainer {
+        client: conn.id,
+        commands,
+    })
+}
+
+/// The commands of one message that parsed; a log line for the message if it is not
+/// s-expressions at all, and one for each command that is bad. `None` when nothing is left.
+fn valid_commands<T>(
+    conn: &mut Conn,
+    frame: &[u8],
+    parsed: Result<Vec<Result<T, ParseError>>, ParseError>,
+    what: &str,
+) -> Option<Vec<T>> {
+    let results = match parsed {
         Ok(r) => r,
         Err(e) => {
             conn.warn(format_args!(
@@ -234,14 +231,8 @@ fn monitor_event(conn: &mut Conn, frame: &[u8]) -> Option<Event> {
     for r in results {
         match r {
             Ok(c) => commands.push(c),
-            Err(e) => conn.warn(format_args!(
-                "trainer command ignored ({e}) in {:?}",
-                snippet(frame)
-            )),
+            Err(e) => conn.warn(format_args!("{what} ignored ({e}) in {:?}", snippet(frame))),
         }
     }
-    (!commands.is_empty()).then_some(Event::Trainer {
-        client: conn.id,
-        commands,
-    })
+    (!commands.is_empty()).then_some(commands)
 }

@@ -5,7 +5,7 @@
 
 mod visual;
 
-pub use visual::{Light, Mesh, ShapeGeometry, VisualShape};
+pub use visual::{Light, Mesh, VisualShape};
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 

@@ -3,6 +3,7 @@
 use nalgebra::Vector3;
 
 use super::{NodeId, Scene, SceneNode};
+use crate::robot::Shape;
 
 /// A `StaticMesh` node.
 #[derive(Debug, Clone, PartialEq)]
@@ -21,37 +22,6 @@ pub struct Mesh {
     pub materials: Vec<String>,
 }
 
-/// Geometry of a single-material shape.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ShapeGeometry {
-    /// `Box` with `setExtents x y z`.
-    Box {
-        /// Full lengths.
-        extents: Vector3<f64>,
-    },
-    /// `Sphere` with `setRadius r`.
-    Sphere {
-        /// Radius.
-        radius: f64,
-    },
-    /// `Capsule` with `setParams r len`.
-    Capsule {
-        /// Radius.
-        radius: f64,
-        /// Length of the cylindrical part.
-        length: f64,
-    },
-    /// `Cylinder` with `setParams r len`.
-    Cylinder {
-        /// Radius.
-        radius: f64,
-        /// Length.
-        length: f64,
-    },
-    /// A shape class whose size methods were absent or unreadable.
-    Unsized,
-}
-
 /// A `Box`/`Sphere`/`Capsule`/`Cylinder`/`SingleMatNode` node.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VisualShape {
@@ -59,8 +29,9 @@ pub struct VisualShape {
     pub node: NodeId,
     /// Class name.
     pub class: String,
-    /// Size.
-    pub geometry: ShapeGeometry,
+    /// Size: the same geometry type as the physics view's; `None` for a shape class whose size
+    /// methods were absent or unreadable.
+    pub geometry: Option<Shape>,
     /// `setMaterial`.
     pub material: Option<String>,
     /// `setScale` (1,1,1 when absent).
@@ -141,19 +112,19 @@ impl Scene {
                     "Box" => n
                         .last_call("setExtents")
                         .and_then(|c| c.vec3_arg(0))
-                        .map(|extents| ShapeGeometry::Box { extents }),
+                        .map(|size| Shape::Box { size }),
                     "Sphere" => n
                         .last_call("setRadius")
                         .and_then(|c| c.f64_arg(0))
-                        .map(|radius| ShapeGeometry::Sphere { radius }),
+                        .map(|radius| Shape::Sphere { radius }),
                     "Capsule" => {
-                        rl(params).map(|(radius, length)| ShapeGeometry::Capsule { radius, length })
+                        rl(params).map(|(radius, length)| Shape::Capsule { radius, length })
                     }
-                    "Cylinder" => rl(params)
-                        .map(|(radius, length)| ShapeGeometry::Cylinder { radius, length }),
+                    "Cylinder" => {
+                        rl(params).map(|(radius, length)| Shape::Cylinder { radius, length })
+                    }
                     _ => None,
-                }
-                .unwrap_or(ShapeGeometry::Unsized);
+                };
                 VisualShape {
                     node: n.id,
                     class: n.class.clone(),

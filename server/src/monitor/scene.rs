@@ -10,7 +10,7 @@
 use nalgebra::Isometry3;
 use spark_protocol::agent::Side;
 use spark_protocol::monitor::{Light, Matrix4, Mesh, MeshLoad, Node, NodeKind, Shape, StaticMesh};
-use spark_rsg::scene::ShapeGeometry;
+use spark_rsg::robot::Shape as Geometry;
 use spark_rsg::{NodeId, PhysicsView, Scene, SceneNode};
 
 use crate::world::{RobotId, World};
@@ -97,21 +97,22 @@ fn emitted_kind(scene: &Scene, n: &SceneNode) -> Option<NodeKind> {
             let s = scene.visual_shapes().into_iter().find(|s| s.node == n.id)?;
             let k = s.scale;
             let (load, scale) = match s.geometry {
-                ShapeGeometry::Box { extents } => (
+                Some(Geometry::Box { size }) => (
                     MeshLoad::UnitBox,
-                    [extents.x * k.x, extents.y * k.y, extents.z * k.z],
+                    [size.x * k.x, size.y * k.y, size.z * k.z],
                 ),
-                ShapeGeometry::Sphere { radius } => (
+                Some(Geometry::Sphere { radius }) => (
                     MeshLoad::UnitSphere,
                     [radius * k.x, radius * k.y, radius * k.z],
                 ),
-                ShapeGeometry::Capsule { radius, length } => {
+                Some(Geometry::Capsule { radius, length }) => {
                     (MeshLoad::Capsule { radius, length }, [k.x, k.y, k.z])
                 }
-                ShapeGeometry::Cylinder { radius, length } => {
+                Some(Geometry::Cylinder { radius, length }) => {
                     (MeshLoad::Cylinder { radius, length }, [k.x, k.y, k.z])
                 }
-                ShapeGeometry::Unsized => (MeshLoad::UnitBox, [k.x, k.y, k.z]),
+                // Unsized (or a plane, which is no visual shape): a unit box at the node's scale.
+                None | Some(Geometry::Plane { .. }) => (MeshLoad::UnitBox, [k.x, k.y, k.z]),
             };
             Some(NodeKind::Shape(Shape {
                 mesh: Mesh {

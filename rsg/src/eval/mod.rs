@@ -317,11 +317,9 @@ impl<'a> Evaluator<'a> {
     fn templ(&mut self, item: &Item, rest: &[Item], frame: &mut Frame) -> Result<(), RsgError> {
         let mut params = Vec::with_capacity(rest.len());
         for p in rest {
-            match p.atom() {
-                Some(name) if name.starts_with('$') && name.len() > 1 => {
-                    params.push(name.to_string())
-                }
-                _ => return Err(bad(frame, p, "template parameters must be $names")),
+            match var_name(p) {
+                Some(name) => params.push(name.to_string()),
+                None => return Err(bad(frame, p, "template parameters must be $names")),
             }
         }
         if params.len() != frame.args.len() {
@@ -343,9 +341,8 @@ impl<'a> Evaluator<'a> {
         let [name_item, value_item, ..] = rest else {
             return Err(bad(frame, item, "def takes a $name and a value"));
         };
-        let name = match name_item.atom() {
-            Some(n) if n.starts_with('$') && n.len() > 1 => n.to_string(),
-            _ => return Err(bad(frame, name_item, "def needs a $name")),
+        let Some(name) = var_name(name_item).map(str::to_string) else {
+            return Err(bad(frame, name_item, "def needs a $name"));
         };
         let value = self.arg(value_item, frame)?;
         frame.vars.insert(name, value);
@@ -577,4 +574,9 @@ fn bad(frame: &Frame, item: &Item, message: &str) -> RsgError {
         message: message.to_string(),
         at: frame.loc(item),
     }
+}
+
+/// A `$name` atom (a variable, as `templ` and `def` declare them).
+fn var_name(item: &Item) -> Option<&str> {
+    item.atom().filter(|n| n.starts_with('$') && n.len() > 1)
 }

@@ -6,11 +6,13 @@
 
 mod canonical;
 mod command;
+mod ground_truth;
 mod perception;
 mod vision;
 mod write;
 
 pub use command::Command;
+pub use ground_truth::GroundTruth;
 pub use perception::{
     AgentState, ForceResistance, GameState, Hear, HingeJoint, Percept, Perception, Side, Speaker,
     UniversalJoint, Vector3Sensor,

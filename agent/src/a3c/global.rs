@@ -1,0 +1,178 @@
+//! The global model and the shared optimiser, and their checkpoints.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+use tch::{Kind, TchError, Tensor, nn, nn::OptimizerConfig as _};
+
+use super::{A3cConfig, ActorCritic, ModelShape};
+
+/// Progress counters, kept with every checkpoint so a resumed run counts on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Counters {
+    /// Optimiser steps.
+    pub updates: u64,
+    /// Environment steps that went into updates.
+    pub steps: u64,
+    /// Episodes finished.
+    pub episodes: u64,
+}
+
+/// What a checkpoint folder holds besides the weights (`checkpoint.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Network sizes.
+    pub shape: ModelShape,
+    /// Learning settings.
+    pub config: A3cConfig,
+    /// Counters at the time of saving.
+    pub counters: Counters,
+}
+
+/// The global model, its optimiser and the counters.
+pub struct Global {
+    model: ActorCritic,
+    optimizer: nn::Optimizer,
+    variables: Vec<(String, Tensor)>,
+    config: A3cConfig,
+    /// Progress so far.
+    pub counters: Counters,
+}
+
+impl Global {
+    /// A fresh global model.
+    pub fn new(shape: ModelShape, config: A3cConfig) -> Result<Global, TchError> {
+        let model = ActorCritic::new(shape, config.initial_log_std);
+        let optimizer = nn::Adam::default().build(&model.vs, config.learning_rate)?;
+        let mut variables: Vec<(String, Tensor)> = model.vs.variables().into_iter().collect();
+        variables.sort_by(|a, b| a.0.cmp(&b.0));
+        // Workers copy their gradients into the global variables' gradient tensors, which
+        // exist only after a backward pass: run one that leaves them all zero.
+        let zero: Tensor = variables.iter().map(|(_, v)| v.sum(Kind::Float)).fold(
+            Tensor::zeros([], (Kind::Float, tch::Device::Cpu)),
+            |a, b| a + b,
+        ) * 0.0;
+        zero.backward();
+        Ok(Global {
+            model,
+            optimizer,
+            variables,
+            config,
+            counters: Counters::default(),
+        })
+    }
+
+    /// The global model.
+    pub fn model(&self) -> &ActorCritic {
+        &self.model
+    }
+
+    /// The learning settings.
+    pub fn config(&self) -> &A3cConfig {
+        &self.config
+    }
+
+    /// Copies the global weights into a worker's local model.
+    pub fn pull(&self, local: &mut ActorCritic) -> Result<(), TchError> {
+        local.vs.copy(&self.model.vs)
+    }
+
+    /// Applies a worker's local gradients: copies them into the global variables, steps the
+    /// optimiser and counts `steps` environment steps.
+    pub fn apply(&mut self, local: &HashMap<String, Tensor>, steps: u64) -> Result<(), TchError> {
+        tch::no_grad(|| -> Result<(), TchError> {
+            for (name, var) in &self.variables {
+                let mut g = var.grad();
+                match local.get(name).map(Tensor::grad) {
+                    Some(lg) if lg.defined() => {
+                        g.f_copy_(&lg)?;
+                    }
+                    _ => {
+                        let _ = g.f_zero_()?;
+                    }
+                }
+            }
+            Ok(())
+        })?;
+        self.optimizer.step();
+        self.counters.updates += 1;
+        self.counters.steps += steps;
+        Ok(())
+    }
+
+    /// Saves the weights and counters into `dir` (`model.safetensors`, `checkpoint.json`),
+    /// writing to temporary names first so a crash never leaves half a checkpoint.
+    pub fn save(&self, dir: &Path) -> Result<(), CheckpointError> {
+        std::fs::create_dir_all(dir).map_err(|e| CheckpointError::io(dir, e))?;
+        let weights = dir.join("model.safetensors");
+        let tmp = dir.join("model.safetensors.tmp");
+        self.model.vs.save(&tmp)?;
+        std::fs::rename(&tmp, &weights).map_err(|e| CheckpointError::io(&weights, e))?;
+        let meta = Checkpoint {
+            shape: self.model.shape(),
+            config: self.config,
+            counters: self.counters,
+        };
+        let json = serde_json::to_string_pretty(&meta).map_err(|e| CheckpointError::Format {
+            path: dir.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        let path = dir.join("checkpoint.json");
+        let tmp = dir.join("checkpoint.json.tmp");
+        std::fs::write(&tmp, json).map_err(|e| CheckpointError::io(&tmp, e))?;
+        std::fs::rename(&tmp, &path).map_err(|e| CheckpointError::io(&path, e))
+    }
+
+    /// Loads a checkpoint folder (weights and counters; the optimiser starts fresh).
+    pub fn load(dir: &Path) -> Result<Global, CheckpointError> {
+        let meta = read_checkpoint(dir)?;
+        let mut g = Global::new(meta.shape, meta.config)?;
+        g.model.vs.load(dir.join("model.safetensors"))?;
+        g.counters = meta.counters;
+        Ok(g)
+    }
+}
+
+/// Reads `checkpoint.json` of a checkpoint folder.
+pub fn read_checkpoint(dir: &Path) -> Result<Checkpoint, CheckpointError> {
+    let path = dir.join("checkpoint.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| CheckpointError::io(&path, e))?;
+    serde_json::from_str(&text).map_err(|e| CheckpointError::Format {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })
+}
+
+/// Why a checkpoint could not be written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// File error.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Bad metadata.
+    #[error("{path}: {reason}")]
+    Format {
+        /// The file.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+    /// tch failed.
+    #[error("torch: {0}")]
+    Torch(#[from] TchError),
+}
+
+impl CheckpointError {
+    fn io(path: &Path, source: std::io::Error) -> CheckpointError {
+        CheckpointError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}

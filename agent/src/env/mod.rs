@@ -1,0 +1,372 @@
+//! A Gym-like environment over the wire: [`Env::reset`] and [`Env::step`] against a
+//! `spark-server` in exact sync mode, so the observation after `step(a)` shows `a`'s effect.
+//!
+//! * [`reference`]: the clip as frames of angles, velocities and kinematic features.
+//! * [`observation`]: the robot's state from a perception and the normalised observation.
+//! * [`action`]: the baseline controller and how an action adds to it.
+//! * [`reward`]: imitation and balance rewards, early termination.
+
+pub mod action;
+pub mod observation;
+pub mod reference;
+pub mod reward;
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use rand::{Rng as _, SeedableRng as _};
+use rand_chacha::ChaCha8Rng;
+use spark_protocol::agent::{Command, Perception};
+use spark_protocol::trainer::{Team, TrainerCommand};
+use tracing::debug;
+
+use crate::client::{AgentSession, ClientError, Handshake, TrainerLink};
+use crate::episode::Recorder;
+use action::{ControlConfig, Controller};
+use observation::{Sensed, observation_len, observe};
+use reference::{PoseFeatures, Reference};
+use reward::{RewardConfig, RewardParts};
+
+/// A reset is verified by the joint angles reaching the pose asked for within this (degrees).
+const RESET_TOLERANCE_DEG: f64 = 1.5;
+/// Cycles to wait for a reset to show before sending it again.
+const RESET_WAIT_CYCLES: usize = 4;
+/// Times a reset is sent before the environment gives up.
+const RESET_ATTEMPTS: usize = 3;
+
+/// Where and how the environment runs.
+#[derive(Debug, Clone)]
+pub struct EnvConfig {
+    /// The server's agent port.
+    pub agent: SocketAddr,
+    /// The server's monitor port (training controls).
+    pub monitor: SocketAddr,
+    /// Team, number and robot type.
+    pub handshake: Handshake,
+    /// Deadline for every answer of the server.
+    pub timeout: Duration,
+    /// Longest episode in steps (a non-looping clip also ends at its last frame).
+    pub max_steps: usize,
+    /// Reference state initialisation: start each episode at a random frame.
+    pub random_start: bool,
+    /// Controller settings.
+    pub control: ControlConfig,
+    /// Reward settings.
+    pub rewards: RewardConfig,
+}
+
+/// Why a step or reset failed.
+#[derive(Debug, thiserror::Error)]
+pub enum EnvError {
+    /// The connection failed (the episode is lost; [`Env::reset`] reconnects).
+    #[error(transparent)]
+    Client(#[from] ClientError),
+    /// The server never showed the reset pose.
+    #[error("the server did not apply the reset pose after {0} attempts")]
+    ResetNotApplied(usize),
+    /// `step` without a `reset`.
+    #[error("step before reset")]
+    NotReset,
+}
+
+/// What one step returns besides the observation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepInfo {
+    /// The reward terms.
+    pub parts: RewardParts,
+    /// The episode ended by a fall.
+    pub fallen: bool,
+    /// The episode ended by length.
+    pub truncated: bool,
+    /// Simulation time of the perception, s.
+    pub sim_time: f64,
+    /// Wall time from sending the commands to having the perception parsed (server and
+    /// network), s.
+    pub wire_seconds: f64,
+}
+
+/// The result of [`Env::step`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    /// Observation after the action.
+    pub observation: Vec<f32>,
+    /// Reward.
+    pub reward: f64,
+    /// The episode is over.
+    pub done: bool,
+    /// Details.
+    pub info: StepInfo,
+}
+
+/// The environment.
+pub struct Env {
+    config: EnvConfig,
+    reference: Arc<Reference>,
+    controller: Controller,
+    session: Option<(AgentSession, TrainerLink)>,
+    state: Option<Sensed>,
+    start: usize,
+    k: usize,
+    rng: ChaCha8Rng,
+    commands: Vec<Command>,
+    joints: Vec<String>,
+    recorder: Option<Recorder>,
+    reconnects: u64,
+    connected_once: bool,
+}
+
+impl Env {
+    /// An environment for a reference motion; it connects on the first reset.
+    pub fn new(config: EnvConfig, reference: Arc<Reference>, seed: u64) -> Env {
+        let model = &reference.model;
+        let learned = if config.control.all_joints || reference.active.is_empty() {
+            (0..model.joints.len()).collect()
+        } else {
+            reference.active.clone()
+        };
+        let controller = Controller::new(
+            config.control,
+            model.joints.iter().map(|j| j.effector.clone()).collect(),
+            model.joints.iter().map(|j| j.max_speed).collect(),
+            learned,
+        );
+        Env {
+            joints: reference.joint_names(),
+            config,
+            reference,
+            controller,
+            session: None,
+            state: None,
+            start: 0,
+            k: 0,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            commands: Vec::with_capacity(32),
+            recorder: None,
+            reconnects: 0,
+            connected_once: false,
+        }
+    }
+
+    /// Length of an observation.
+    pub fn observation_len(&self) -> usize {
+        observation_len(self.joints.len())
+    }
+
+    /// Length of an action.
+    pub fn action_len(&self) -> usize {
+        self.controller.action_len()
+    }
+
+    /// The reference motion.
+    pub fn reference(&self) -> &Reference {
+        &self.reference
+    }
+
+    /// Connections made after the first.
+    pub fn reconnects(&self) -> u64 {
+        self.reconnects
+    }
+
+    /// Records the episodes from the next reset on (see [`crate::episode`]).
+    pub fn record(&mut self, recorder: Option<Recorder>) {
+        self.recorder = recorder;
+    }
+
+    /// Takes the recorder with what it recorded.
+    pub fn take_recorder(&mut self) -> Option<Recorder> {
+        self.recorder.take()
+    }
+
+    /// Points the environment at another server (takes effect at the next connection).
+    pub fn set_addresses(&mut self, agent: SocketAddr, monitor: SocketAddr) {
+        if self.config.agent != agent || self.config.monitor != monitor {
+            self.disconnect();
+        }
+        self.config.agent = agent;
+        self.config.monitor = monitor;
+    }
+
+    /// Drops the connection (the next reset reconnects).
+    pub fn disconnect(&mut self) {
+        self.session = None;
+        self.state = None;
+    }
+
+    fn connect(&mut self) -> Result<(), ClientError> {
+        let c = &self.config;
+        let (session, first, raw) = AgentSession::connect(c.agent, &c.handshake, c.timeout)?;
+        let mut trainer = TrainerLink::connect(c.monitor, c.timeout)?;
+        let gt = TrainerLink::ground_truth(Team::Left, i64::from(c.handshake.unum));
+        trainer.send(std::slice::from_ref(&gt))?;
+        if let Some(r) = &mut self.recorder {
+            r.connected(&c.handshake, &raw);
+            r.trainer(std::slice::from_ref(&gt));
+        }
+        debug!(
+            "connected to {} (first perception at t = {:?})",
+            session.peer(),
+            first.time()
+        );
+        self.session = Some((session, trainer));
+        Ok(())
+    }
+
+    /// Starts an episode at a random frame (with reference state initialisation) or frame 0;
+    /// connects first if needed. Returns the first observation.
+    pub fn reset(&mut self) -> Result<Vec<f32>, EnvError> {
+        let start = if self.config.random_start && self.reference.len() > 1 {
+            let last = if self.reference.looping {
+                self.reference.len()
+            } else {
+                // Leave at least a second of clip.
+                self.reference.len().saturating_sub(50).max(1)
+            };
+            self.rng.random_range(0..last)
+        } else {
+            0
+        };
+        self.reset_at(start)
+    }
+
+    /// Starts an episode at frame `start`.
+    pub fn reset_at(&mut self, start: usize) -> Result<Vec<f32>, EnvError> {
+        if self.session.is_none() {
+            self.connect()?;
+            if self.connected_once {
+                self.reconnects += 1;
+            }
+            self.connected_once = true;
+        }
+        self.start = start.min(self.reference.len().saturating_sub(1));
+        self.k = 0;
+        self.state = None;
+        let reference = Arc::clone(&self.reference);
+        let frame = &reference.frames[self.start];
+        let pos = frame.torso.translation.vector;
+        let angles: Vec<(String, f64)> = self
+            .joints
+            .iter()
+            .zip(&frame.angles)
+            .map(|(n, a)| (n.clone(), a.to_degrees()))
+            .collect();
+        let pose = TrainerLink::pose_commands(
+            Team::Left,
+            i64::from(self.config.handshake.unum),
+            [pos.x, pos.y, pos.z],
+            reference.yaw_deg(self.start),
+            &angles,
+        );
+        let hold = vec![0.0; self.joints.len()];
+        for _attempt in 0..RESET_ATTEMPTS {
+            self.send_trainer(&pose)?;
+            // The trainer commands travel on another socket: give the server a moment to
+            // take them in before the `(syn)` that ends the cycle they should run in.
+            std::thread::sleep(Duration::from_millis(1));
+            for _ in 0..RESET_WAIT_CYCLES {
+                let (p, _) = self.exchange(&hold)?;
+                let s = Sensed::read(&p, &self.joints, None)?;
+                let reached = s
+                    .angles
+                    .iter()
+                    .zip(&frame.angles)
+                    .all(|(a, b)| (a - b).abs().to_degrees() < RESET_TOLERANCE_DEG);
+                if reached {
+                    let mut obs = Vec::with_capacity(self.observation_len());
+                    let next = self.reference.frame(self.start, 1);
+                    observe(
+                        &s,
+                        &next.angles,
+                        self.reference.phase(self.start, 0),
+                        &mut obs,
+                    );
+                    self.state = Some(s);
+                    return Ok(obs);
+                }
+            }
+        }
+        Err(EnvError::ResetNotApplied(RESET_ATTEMPTS))
+    }
+
+    fn send_trainer(&mut self, commands: &[TrainerCommand]) -> Result<(), ClientError> {
+        let (_, trainer) = self.session.as_mut().ok_or(ClientError::Closed)?;
+        let sent = trainer.send(commands);
+        if sent.is_err() {
+            self.session = None;
+        }
+        sent?;
+        if let Some(r) = &mut self.recorder {
+            r.trainer(commands);
+        }
+        Ok(())
+    }
+
+    /// Sends joint velocities (model order) and returns the perception.
+    fn exchange(&mut self, velocities: &[f64]) -> Result<(Perception, f64), ClientError> {
+        self.controller.commands(velocities, &mut self.commands);
+        let (session, _) = self.session.as_mut().ok_or(ClientError::Closed)?;
+        let t0 = Instant::now();
+        let result = session.step(&self.commands);
+        let wire = t0.elapsed().as_secs_f64();
+        match result {
+            Ok((p, raw)) => {
+                if let Some(r) = &mut self.recorder {
+                    r.step(session.last_message(), &raw);
+                }
+                Ok((p, wire))
+            }
+            Err(e) => {
+                self.session = None;
+                Err(e)
+            }
+        }
+    }
+
+    /// Applies an action (one value in [-1, 1] per learned joint) for one cycle.
+    pub fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
+        let state = self.state.take().ok_or(EnvError::NotReset)?;
+        let current = self.reference.frame(self.start, self.k).clone();
+        let next = self.reference.frame(self.start, self.k + 1).clone();
+        let v = self
+            .controller
+            .velocities(&state.angles, &next, &current, action);
+        let (p, wire) = self.exchange(&v)?;
+        let s = Sensed::read(&p, &self.joints, Some(&state)).inspect_err(|_| {
+            self.session = None;
+        })?;
+        self.k += 1;
+        let model = &self.reference.model;
+        let features = PoseFeatures::of(model, &s.torso, &s.angles);
+        let rewards = &self.config.rewards;
+        let parts = rewards.reward(&s, &features, &next, &self.reference.active);
+        let fallen = rewards.fallen(&s);
+        let clip_over = !self.reference.looping && self.start + self.k + 1 >= self.reference.len();
+        let truncated = !fallen && (self.k >= self.config.max_steps || clip_over);
+        let mut reward = parts.total();
+        if fallen {
+            reward -= rewards.termination.fall_penalty;
+        }
+        let mut observation = Vec::with_capacity(self.observation_len());
+        let target = self.reference.frame(self.start, self.k + 1);
+        observe(
+            &s,
+            &target.angles,
+            self.reference.phase(self.start, self.k),
+            &mut observation,
+        );
+        let info = StepInfo {
+            parts,
+            fallen,
+            truncated,
+            sim_time: s.time,
+            wire_seconds: wire,
+        };
+        self.state = Some(s);
+        Ok(Step {
+            observation,
+            reward,
+            done: fallen || truncated,
+            info,
+        })
+    }
+}

@@ -33,6 +33,10 @@ pub struct Agent {
     pub robot: Option<RobotId>,
     /// The model to build at the next apply phase.
     pub scene: Option<Arc<PhysicsView>>,
+    /// The robot type of its model (`AgentState setRobotType`; 0 when the model has none).
+    pub robot_type: i64,
+    /// A `(pass)` to hand the referee at the next apply phase.
+    pub pass: bool,
     /// Spawn slot of the robot (where it stood when built).
     pub spawn_slot: Option<usize>,
     /// Team side and uniform number after a successful `init`.
@@ -81,6 +85,8 @@ impl Agent {
             outbox: Some(outbox),
             robot: None,
             scene: None,
+            robot_type: 0,
+            pass: false,
             spawn_slot: None,
             registration: None,
             announce: false,
@@ -177,7 +183,10 @@ impl Agent {
                     return;
                 }
                 match load(&path, &params) {
-                    Ok(model) => self.scene = Some(model),
+                    Ok(model) => {
+                        self.robot_type = model.robot_type().unwrap_or(0);
+                        self.scene = Some(model);
+                    }
                     Err(e) => self.warn(format_args!("scene {path} {params:?} refused: {e}")),
                 }
             }
@@ -202,10 +211,11 @@ impl Agent {
                 }
             }
             Command::Pass => {
-                debug!(
-                    "agent {} ({}): {command} not supported yet, ignored",
-                    self.id, self.peer
-                );
+                if self.robot.is_none() && self.scene.is_none() {
+                    self.warn(format_args!("pass before scene ignored (no robot yet)"));
+                } else {
+                    self.pass = true;
+                }
             }
             other => self.warn(format_args!("unknown effector {other} ignored")),
         }

@@ -3,7 +3,8 @@
 use spark_protocol::agent::{Command, Side};
 use tracing::{debug, warn};
 
-use super::Sim;
+use super::{CYCLE, Sim};
+use crate::game::Player;
 
 /// Field half-length and half-width (§5.1): beam clamps x to the own half and y to the field.
 const HALF_LENGTH: f64 = 15.0;
@@ -60,6 +61,7 @@ impl Sim {
             self.trainer(monitor, command);
         }
 
+        let beam_allowed = self.game.beam_allowed();
         let Sim {
             world,
             agents,
@@ -91,7 +93,7 @@ impl Sim {
             for command in std::mem::take(&mut a.actions) {
                 match command {
                     Command::Init { unum, team } => {
-                        match teams.register(team.as_deref(), unum, a.registration) {
+                        match teams.register(team.as_deref(), unum, a.robot_type, a.registration) {
                             Ok(reg) => {
                                 if a.registration.is_none() {
                                     a.announce = true;
@@ -102,6 +104,9 @@ impl Sim {
                             }
                             Err(e) => a.warn(format_args!("init refused: {e}")),
                         }
+                    }
+                    Command::Beam { .. } if !beam_allowed => {
+                        debug!("agent {}: beam outside BeforeKickOff/Goal ignored", a.id);
                     }
                     Command::Beam { x, y, rot } => {
                         if x.is_finite() && y.is_finite() && rot.is_finite() {
@@ -127,6 +132,46 @@ impl Sim {
             }
         }
         self.broadcast_says();
+        self.pass_requests();
+    }
+
+    /// The registered players with robots, in client order.
+    pub(super) fn players(&self) -> Vec<Player> {
+        self.agents
+            .values()
+            .filter(|a| !a.closed)
+            .filter_map(|a| {
+                let (side, unum) = a.registration?;
+                Some(Player {
+                    robot: a.robot?,
+                    side,
+                    unum,
+                })
+            })
+            .collect()
+    }
+
+    /// Hands this cycle's `(pass)` requests to the referee (refusals are logged).
+    fn pass_requests(&mut self) {
+        let players = self.players();
+        for a in self.agents.values_mut() {
+            if !std::mem::take(&mut a.pass) {
+                continue;
+            }
+            let Some(me) = a.robot.and_then(|r| players.iter().find(|p| p.robot == r)) else {
+                a.warn(format_args!("pass without a team ignored"));
+                continue;
+            };
+            if let Err(e) = self.game.request_pass(&self.world, &players, me) {
+                debug!("agent {}: pass refused: {e}", a.id);
+            }
+        }
+    }
+
+    /// After the step: the referee's cycle.
+    pub(super) fn referee(&mut self) {
+        let players = self.players();
+        self.game.update(&mut self.world, &players, CYCLE);
     }
 }
 

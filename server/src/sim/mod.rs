@@ -34,7 +34,6 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
 use std::time::{Duration, Instant};
 
-use spark_protocol::PlayMode;
 use spark_protocol::agent::Percept;
 use spark_protocol::trainer::TrainerCommand;
 use tracing::{debug, info, warn};
@@ -107,6 +106,7 @@ pub struct Sim {
     monitors: BTreeMap<ClientId, Monitor>,
     teams: teams::Teams,
     models: Models,
+    game: crate::game::Game,
     trainer_queue: Vec<(ClientId, TrainerCommand)>,
     spawn_slots: BTreeSet<usize>,
     ground_truth_all: bool,
@@ -131,6 +131,7 @@ impl Sim {
             monitors: BTreeMap::new(),
             teams: teams::Teams::new(),
             models: Models::new(),
+            game: crate::game::Game::default(),
             trainer_queue: Vec::new(),
             spawn_slots: BTreeSet::new(),
             ground_truth_all: cfg.ground_truth,
@@ -174,6 +175,7 @@ impl Sim {
         }
         self.apply();
         self.world.step();
+        self.referee();
         self.stats.cycles += 1;
         self.sense();
         if self.stats.cycles % feed::MONITOR_INTERVAL == 0 {
@@ -379,8 +381,9 @@ impl Sim {
                 } else {
                     None
                 },
-                game_time: 0.0,
-                play_mode: PlayMode::BeforeKickOff,
+                game_time: self.game.time(),
+                play_mode: self.game.play_mode(),
+                scores: self.game.scores(),
             };
             a.announce = false;
             let team = a.registration.and_then(|(s, _)| self.teams.name(s));

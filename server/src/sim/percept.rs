@@ -19,6 +19,8 @@ pub struct GsInfo {
     pub game_time: f64,
     /// Play mode.
     pub play_mode: PlayMode,
+    /// (left, right) scores.
+    pub scores: (i64, i64),
 }
 
 /// Writes one perception message. `hear` goes right after GS (§2.1).
@@ -41,8 +43,8 @@ pub fn build(
             Percept::GameState(GameState {
                 unum: gs.announce.map(|(u, _)| u),
                 team: gs.announce.map(|(_, s)| s),
-                score_left: Some(0),
-                score_right: Some(0),
+                score_left: Some(gs.scores.0),
+                score_right: Some(gs.scores.1),
                 time: Some(gs.game_time),
                 play_mode: Some(gs.play_mode),
             }),
@@ -83,6 +85,7 @@ mod tests {
             announce: Some((7, Side::Right)),
             game_time: 0.0,
             play_mode: PlayMode::BeforeKickOff,
+            scores: (0, 0),
         };
         let sense = RobotSense {
             percepts: vec![],

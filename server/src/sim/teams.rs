@@ -1,8 +1,9 @@
 //! Team registration for `init` (§3.3), with SimSpark's bugs fixed (§10.2 items 12-13): a
 //! missing team name, a third team, a uniform number outside 1-11 or one already taken is
-//! refused and leaves the agent as it was; nothing stays reserved after a refusal.
+//! refused and leaves the agent as it was; nothing stays reserved after a refusal (also after
+//! a refusal by the heterogeneous robot-type limits, §3.3, which SimSpark gets wrong).
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 use smol_str::SmolStr;
 use spark_protocol::agent::Side;
@@ -28,12 +29,69 @@ pub enum InitError {
     /// The agent already has a team and asked for another one or another number.
     #[error("already registered as {0:?} {1}")]
     AlreadyRegistered(SmolStr, i64),
+    /// The team's robot types would break a limit of §5.1.
+    #[error("robot type {0} refused: {1}")]
+    RobotType(i64, &'static str),
+}
+
+/// SimSpark's heterogeneous-robot limits (§3.3, §5.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TypeLimits {
+    /// At most this many robots of one type (MaxRobotTypeCount).
+    pub max_of_one: usize,
+    /// At least this many distinct types in a full team (MinRobotTypesCount).
+    pub min_types: usize,
+    /// At most this many robots of any two types together (MaxSumTwoRobotTypes).
+    pub max_two: usize,
+}
+
+impl Default for TypeLimits {
+    fn default() -> Self {
+        TypeLimits {
+            max_of_one: 7,
+            min_types: 3,
+            max_two: 9,
+        }
+    }
+}
+
+impl TypeLimits {
+    /// Whether a team whose robots have `types` may add one of type `t` (§3.3's three rules).
+    pub fn check(&self, types: &BTreeMap<i64, usize>, t: i64) -> Result<(), InitError> {
+        let count = |k: i64| types.get(&k).copied().unwrap_or(0);
+        let mine = count(t);
+        if mine >= self.max_of_one {
+            return Err(InitError::RobotType(t, "too many robots of this type"));
+        }
+        if types
+            .iter()
+            .any(|(&j, &n)| j != t && mine + 1 + n > self.max_two)
+            || mine + 1 > self.max_two
+        {
+            return Err(InitError::RobotType(
+                t,
+                "too many robots of two types together",
+            ));
+        }
+        let robots: usize = types.values().sum();
+        let distinct = types.values().filter(|&&n| n > 0).count();
+        let free = 11usize.saturating_sub(robots);
+        if mine > 0 && free <= self.min_types.saturating_sub(distinct) {
+            return Err(InitError::RobotType(
+                t,
+                "the team needs more distinct robot types",
+            ));
+        }
+        Ok(())
+    }
 }
 
 #[derive(Debug, Clone)]
 struct Team {
     name: SmolStr,
     unums: BTreeSet<i64>,
+    /// Robot type of each uniform number.
+    types: BTreeMap<i64, i64>,
     /// Init slots handed out so far (SimSpark's "next init slot" counter).
     next_slot: usize,
 }
@@ -43,6 +101,7 @@ struct Team {
 pub struct Teams {
     left: Option<Team>,
     right: Option<Team>,
+    limits: TypeLimits,
 }
 
 /// A successful registration.
@@ -77,11 +136,13 @@ impl Teams {
         }
     }
 
-    /// Registers an agent; `current` is its registration so far (a repeated init).
+    /// Registers an agent of robot type `robot_type`; `current` is its registration so far
+    /// (a repeated init).
     pub fn register(
         &mut self,
         team: Option<&str>,
         unum: Option<i64>,
+        robot_type: i64,
         current: Option<(Side, i64)>,
     ) -> Result<Registration, InitError> {
         let name = team.ok_or(InitError::NoTeamName)?;
@@ -129,16 +190,22 @@ impl Teams {
         } else {
             unum
         };
+        let mut counts: BTreeMap<i64, usize> = BTreeMap::new();
+        for t in existing.map(|t| t.types.values()).into_iter().flatten() {
+            *counts.entry(*t).or_default() += 1;
+        }
+        self.limits.check(&counts, robot_type)?;
         let Some(slot) = self.slot(side) else {
             return Err(InitError::NoTeamName);
         };
-        slot.get_or_insert_with(|| Team {
+        let team = slot.get_or_insert_with(|| Team {
             name: SmolStr::new(name),
             unums: BTreeSet::new(),
+            types: BTreeMap::new(),
             next_slot: 0,
-        })
-        .unums
-        .insert(unum);
+        });
+        team.unums.insert(unum);
+        team.types.insert(unum, robot_type);
         let place = self.next_place(side);
         Ok(Registration { side, unum, place })
     }
@@ -148,6 +215,7 @@ impl Teams {
         if let Some(slot) = self.slot(side) {
             if let Some(team) = slot {
                 team.unums.remove(&unum);
+                team.types.remove(&unum);
                 if team.unums.is_empty() {
                     *slot = None;
                 }
@@ -185,43 +253,46 @@ mod tests {
     #[test]
     fn sides_numbers_and_refusals() {
         let mut t = Teams::new();
-        let a = t.register(Some("A"), Some(0), None).unwrap();
+        let a = t.register(Some("A"), Some(0), 0, None).unwrap();
         assert_eq!((a.side, a.unum), (Side::Left, 1));
         assert_eq!(a.place, (-14.2, 9.2, -90.0));
-        let b = t.register(Some("B"), Some(7), None).unwrap();
+        let b = t.register(Some("B"), Some(7), 0, None).unwrap();
         assert_eq!((b.side, b.unum, b.place.0), (Side::Right, 7, 14.2));
-        let a2 = t.register(Some("A"), None, None).unwrap();
+        let a2 = t.register(Some("A"), None, 0, None).unwrap();
         assert_eq!((a2.side, a2.unum), (Side::Left, 2));
         assert!((a2.place.1 - 8.0).abs() < 1e-12);
         assert!(matches!(
-            t.register(Some("C"), Some(1), None),
+            t.register(Some("C"), Some(1), 0, None),
             Err(InitError::ThirdTeam(..))
         ));
         assert_eq!(
-            t.register(Some("A"), Some(12), None),
+            t.register(Some("A"), Some(12), 0, None),
             Err(InitError::UnumOutOfRange(12))
         );
         assert_eq!(
-            t.register(Some("A"), Some(-1), None),
+            t.register(Some("A"), Some(-1), 0, None),
             Err(InitError::UnumOutOfRange(-1))
         );
         assert!(matches!(
-            t.register(Some("B"), Some(7), None),
+            t.register(Some("B"), Some(7), 0, None),
             Err(InitError::UnumTaken(7, _))
         ));
-        assert_eq!(t.register(None, Some(3), None), Err(InitError::NoTeamName));
+        assert_eq!(
+            t.register(None, Some(3), 0, None),
+            Err(InitError::NoTeamName)
+        );
         // A repeated init keeps the number.
         let again = t
-            .register(Some("A"), Some(0), Some((Side::Left, 1)))
+            .register(Some("A"), Some(0), 0, Some((Side::Left, 1)))
             .unwrap();
         assert_eq!(again.unum, 1);
         assert!(
-            t.register(Some("B"), Some(0), Some((Side::Left, 1)))
+            t.register(Some("B"), Some(0), 0, Some((Side::Left, 1)))
                 .is_err()
         );
         // Releasing the right team's only player frees the side for a new name.
         t.release(Side::Right, 7);
-        let c = t.register(Some("C"), Some(3), None).unwrap();
+        let c = t.register(Some("C"), Some(3), 0, None).unwrap();
         assert_eq!((c.side, c.unum), (Side::Right, 3));
     }
 
@@ -229,11 +300,40 @@ mod tests {
     fn eleven_and_no_more() {
         let mut t = Teams::new();
         for n in 1..=11 {
-            assert_eq!(t.register(Some("A"), None, None).unwrap().unum, n);
+            let ty = n % 5;
+            assert_eq!(t.register(Some("A"), None, ty, None).unwrap().unum, n);
         }
         assert!(matches!(
-            t.register(Some("A"), None, None),
+            t.register(Some("A"), None, 0, None),
             Err(InitError::TeamFull(_))
         ));
+    }
+
+    #[test]
+    fn robot_type_limits() {
+        let mut t = Teams::new();
+        for _ in 0..7 {
+            t.register(Some("A"), None, 0, None).unwrap();
+        }
+        assert!(matches!(
+            t.register(Some("A"), None, 0, None),
+            Err(InitError::RobotType(0, _))
+        ));
+        // 7 of type 0 + 2 of type 1 = 9; a third type 1 would make 10.
+        t.register(Some("A"), None, 1, None).unwrap();
+        t.register(Some("A"), None, 1, None).unwrap();
+        assert!(matches!(
+            t.register(Some("A"), None, 1, None),
+            Err(InitError::RobotType(1, _))
+        ));
+        t.register(Some("A"), None, 2, None).unwrap();
+        assert_eq!(t.register(Some("A"), None, 2, None).unwrap().unum, 11);
+        // A refused registration reserves nothing: number 8 is still free in team B's view.
+        let mut u = Teams::new();
+        for _ in 0..7 {
+            u.register(Some("B"), None, 3, None).unwrap();
+        }
+        assert!(u.register(Some("B"), Some(8), 3, None).is_err());
+        assert_eq!(u.register(Some("B"), Some(8), 4, None).unwrap().unum, 8);
     }
 }

@@ -19,9 +19,11 @@
 //! Everything is deterministic: rapier is built with `enhanced-determinism`, robots live in a
 //! `BTreeMap` keyed by id, and every other collection is a `Vec` walked in a fixed order.
 
+mod ball;
 mod build;
 mod contact;
 mod convert;
+mod field;
 mod motor;
 mod place;
 mod robot;
@@ -35,6 +37,7 @@ use spark_protocol::agent::Percept;
 
 use build::Robot;
 pub use contact::ContactConfig;
+pub use field::{BALL_MASS, BALL_RADIUS};
 
 /// Gravity along world z, m/s² (SimSpark §4.5).
 pub const GRAVITY_Z: f64 = -9.81;
@@ -135,12 +138,18 @@ pub struct RobotSense {
     pub torso: Isometry3<f64>,
 }
 
-/// The physics world: ground plane at z = 0, gravity −9.81 along z, robots.
+/// The physics world: ground plane at z = 0, gravity −9.81 along z, the soccer field's goals,
+/// walls and ball ([`field`]), robots.
 pub struct World {
     config: WorldConfig,
     phys: PhysicsWorld,
+    field: field::Field,
     robots: BTreeMap<RobotId, Robot>,
     next_id: u32,
+    /// Robots that touched the ball during the last step, in id order.
+    ball_touchers: Vec<RobotId>,
+    /// Pairs of robots in contact after the last step (lower id first), in order.
+    robot_contacts: Vec<(RobotId, RobotId)>,
 }
 
 impl World {
@@ -161,11 +170,15 @@ impl World {
         p.num_solver_iterations = config.solver_iterations;
         config.contact.apply(p);
         contact::add_ground(&mut phys, &config.contact);
+        let field = field::add_field(&mut phys, &config.contact);
         World {
             config,
             phys,
+            field,
             robots: BTreeMap::new(),
             next_id: 0,
+            ball_touchers: Vec::new(),
+            robot_contacts: Vec::new(),
         }
     }
 
@@ -189,6 +202,11 @@ impl World {
         let robot = build::build_robot(&mut self.phys, model, group, self.config.contact.friction)?;
         let id = RobotId(self.next_id);
         self.next_id = self.next_id.wrapping_add(1);
+        for &h in &robot.colliders {
+            if let Some(c) = self.phys.colliders.get_mut(h) {
+                c.user_data = u128::from(id.0) + 1;
+            }
+        }
         self.robots.insert(id, robot);
         self.place_standing(id, x, y, yaw_deg);
         tracing::debug!(?id, group, "robot spawned");
@@ -304,6 +322,7 @@ impl World {
     /// One cycle: `dt` (0.02 s) of simulated time, in [`WorldConfig::substeps`] rapier steps.
     pub fn step(&mut self) {
         let sub_dt = self.config.dt / self.config.substeps as f64;
+        self.ball_touchers.clear();
         for robot in self.robots.values_mut() {
             robot.begin_cycle();
         }
@@ -315,7 +334,9 @@ impl World {
             for robot in self.robots.values_mut() {
                 contact::accumulate_frp(&self.phys, robot, sub_dt);
             }
+            self.collect_ball_touches();
         }
+        self.collect_robot_contacts();
         for robot in self.robots.values_mut() {
             robot.end_cycle(
                 &self.phys,
@@ -371,17 +392,17 @@ impl World {
     }
 
     /// A collision-group bit for a new robot: the lowest one no living robot uses. Bit 0 is the
-    /// ground. Beyond 31 robots bits are shared, and robots sharing a bit do not collide with
+    /// ground and the field, bit 31 the ball. Beyond 30 robots bits are shared, and robots sharing a bit do not collide with
     /// each other (logged once per spawn).
     fn free_group(&self) -> u32 {
         let used: u32 = self.robots.values().fold(0, |m, r| m | (1 << r.group_bit));
-        match (1..32).find(|b| used & (1 << b) == 0) {
+        match (1..field::BALL_BIT).find(|b| used & (1 << b) == 0) {
             Some(b) => b,
             None => {
-                let b = 1 + (self.next_id % 31);
+                let b = 1 + (self.next_id % (field::BALL_BIT - 1));
                 tracing::warn!(
                     bit = b,
-                    "more than 31 robots: sharing a collision group bit"
+                    "more than 30 robots: sharing a collision group bit"
                 );
                 b
             }

@@ -319,8 +319,11 @@ impl super::Sim {
             let (side, unum) = a.registration?;
             Some((a.robot?, self.teams.name(side)?, unum))
         });
-        // The ball joins here once the world has one.
-        Some(Snapshot::take(&self.world, robots, None))
+        Some(Snapshot::take(
+            &self.world,
+            robots,
+            Some(self.world.ball_position()),
+        ))
     }
 }
 

@@ -1,0 +1,115 @@
+//! The referee on a real world with real robots.
+
+use spark_protocol::PlayMode;
+use spark_protocol::agent::Side;
+
+use super::*;
+use crate::world::WorldConfig;
+
+fn nao() -> spark_rsg::PhysicsView {
+    spark_rsg::load_robot(&spark_rsg::SearchPath::new(), spark_rsg::NAO, &[]).unwrap()
+}
+
+/// A world with one robot per side standing in its own half.
+fn two_players() -> (World, Vec<Player>) {
+    let mut world = World::new(WorldConfig::default());
+    let model = nao();
+    let a = world.spawn_robot(&model, -5.0, 0.0, -90.0).unwrap();
+    let b = world.spawn_robot(&model, 5.0, 0.0, 90.0).unwrap();
+    let players = vec![
+        Player {
+            robot: a,
+            side: Side::Left,
+            unum: 2,
+        },
+        Player {
+            robot: b,
+            side: Side::Right,
+            unum: 2,
+        },
+    ];
+    (world, players)
+}
+
+fn run(game: &mut Game, world: &mut World, players: &[Player], cycles: usize) {
+    for _ in 0..cycles {
+        world.step();
+        game.update(world, players, 0.02);
+    }
+}
+
+#[test]
+fn time_stands_before_kick_off_and_runs_after() {
+    let (mut world, players) = two_players();
+    let mut game = Game::default();
+    run(&mut game, &mut world, &players, 10);
+    assert_eq!(game.play_mode(), PlayMode::BeforeKickOff);
+    assert_eq!(game.time(), 0.0);
+    game.kick_off(&mut world, None);
+    assert_eq!(game.play_mode(), PlayMode::KickOffLeft);
+    run(&mut game, &mut world, &players, 50);
+    assert!((game.time() - 1.0).abs() < 1e-9, "{}", game.time());
+    assert!(!game.beam_allowed());
+}
+
+#[test]
+fn ball_in_the_right_goal_scores_for_left_and_right_kicks_off() {
+    let (mut world, players) = two_players();
+    let mut game = Game::default();
+    game.trainer_play_mode(&mut world, PlayMode::PlayOn);
+    world.place_ball([15.3, 0.0, 0.1]);
+    run(&mut game, &mut world, &players, 1);
+    assert_eq!(game.play_mode(), PlayMode::GoalLeft);
+    assert_eq!(game.scores(), (1, 0));
+    assert!(game.beam_allowed());
+    run(&mut game, &mut world, &players, 151);
+    assert_eq!(game.play_mode(), PlayMode::KickOffRight);
+    let b = world.ball_position();
+    assert!(b.x.abs() < 1e-3 && b.y.abs() < 1e-3, "{b:?}");
+}
+
+#[test]
+fn set_piece_spots() {
+    let r = Rules::default();
+    let last = Vector3::new(3.0, 9.9, 0.042);
+    let k = place::spot(&r, PlayMode::KickInRight, last, last);
+    assert!((k - Vector3::new(3.0, 10.0 - 0.042, 0.042)).norm() < 1e-9);
+    let c = place::spot(
+        &r,
+        PlayMode::CornerKickLeft,
+        Vector3::new(15.5, -4.0, 0.0),
+        last,
+    );
+    assert!(
+        (c - Vector3::new(15.0 - 0.042, -5.483, 0.042)).norm() < 1e-9,
+        "{c:?}"
+    );
+    let g = place::spot(&r, PlayMode::GoalKickRight, Vector3::zeros(), last);
+    assert!((g - Vector3::new(14.0, 0.0, 0.042)).norm() < 1e-9);
+    let f = place::spot(
+        &r,
+        PlayMode::FreeKickLeft,
+        Vector3::new(-14.0, 1.0, 0.0),
+        last,
+    );
+    assert!((f - Vector3::new(-13.2, 3.0, 0.042)).norm() < 1e-9, "{f:?}");
+}
+
+#[test]
+fn ball_over_the_side_line_after_a_touch_is_a_kick_in_for_the_others() {
+    let (mut world, players) = two_players();
+    let mut game = Game::default();
+    game.trainer_play_mode(&mut world, PlayMode::PlayOn);
+    game.last_touch = Some(Touch {
+        side: Side::Left,
+        unum: 2,
+        time: 0.0,
+    });
+    world.set_ball(Some([4.0, 9.9, 0.042]), Some([0.0, 2.0, 0.0]));
+    run(&mut game, &mut world, &players, 10);
+    assert_eq!(game.play_mode(), PlayMode::KickInRight);
+    run(&mut game, &mut world, &players, 60);
+    let b = world.ball_position();
+    assert!((b.y - (10.0 - 0.042)).abs() < 1e-3, "{b:?}");
+    assert!((b.x - 4.0).abs() < 0.1, "{b:?}");
+}

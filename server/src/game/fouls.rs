@@ -120,11 +120,7 @@ impl Game {
                 st.held = None;
                 st.not_standing = 0.0;
                 st.ground = 0.0;
-                let ball_y = world.ball_position().y;
-                let y = if ball_y > 0.0 { -10.5 } else { 10.5 };
-                let x = own_sign(p.side) * 0.6 * (7 - p.unum) as f64;
-                let (x, y) = place::safe_spot(world, players, p, x, y, r);
-                world.place_standing(p.robot, x, y, if y > 0.0 { 180.0 } else { 0.0 });
+                place::repos(world, players, p, r);
             } else {
                 st.held = Some(n + 1);
                 world.translate_torso(p.robot, [t.x, t.y, 1.0 + 0.01 * n as f64]);

@@ -339,3 +339,14 @@ pub fn clear_all(world: &mut World, players: &[Player], rules: &Rules) {
         clear_opponents(world, players, other(side), rules);
     }
 }
+
+/// The off-field spot of a player moved off after a foul, or by the trainer's `repos`
+/// (§5.5): x = ∓0.6·(7 − unum) on its own side, y = ±10.5 on the side away from the ball,
+/// standing and facing the field.
+pub fn repos(world: &mut World, players: &[Player], p: &Player, rules: &Rules) {
+    let ball_y = world.ball_position().y;
+    let y = if ball_y > 0.0 { -10.5 } else { 10.5 };
+    let x = own_sign(p.side) * 0.6 * (7 - p.unum) as f64;
+    let (x, y) = safe_spot(world, players, p, x, y, rules);
+    world.place_standing(p.robot, x, y, if y > 0.0 { 180.0 } else { 0.0 });
+}

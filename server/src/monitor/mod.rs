@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use bytes::Bytes;
 use spark_protocol::agent::Side;
-use spark_protocol::monitor::Node;
+use spark_protocol::monitor::{Node, NodeKind};
 use tracing::{debug, warn};
 
 use crate::net::{Delivery, Outbox};
@@ -78,6 +78,8 @@ type StructureKey = Vec<(RobotId, usize, Option<(Side, i64)>)>;
 #[derive(Debug)]
 pub struct Feed {
     field: Vec<Node>,
+    /// Index of the ball among the field's nodes.
+    ball: Option<usize>,
     structure: u64,
     key: StructureKey,
     buffer: String,
@@ -106,6 +108,7 @@ impl Feed {
             }
         };
         Feed {
+            ball: scene::ball_index(&field),
             field,
             structure: 0,
             key: Vec::new(),
@@ -117,6 +120,9 @@ impl Feed {
     /// The whole scene now: the field, then each robot as a top-level node.
     pub fn scene(&self, world: &World, robots: &[RobotEntry]) -> Vec<Node> {
         let mut nodes = self.field.clone();
+        if let Some(ball) = self.ball.and_then(|i| nodes.get_mut(i)) {
+            ball.kind = NodeKind::Transform(scene::matrix(&world.ball_pose()));
+        }
         for r in robots {
             let locals = r.template.locals(world, r.robot);
             nodes.push(r.template.node(&locals, r.registration));

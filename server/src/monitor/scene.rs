@@ -234,6 +234,17 @@ pub fn field(scene: &Scene) -> Vec<Node> {
     tree(&nodes, &locals, |_, _| {})
 }
 
+/// Index of the ball among the field's top-level nodes: the transform holding the
+/// `soccerball` mesh (its transform follows the world's ball each update).
+pub fn ball_index(field: &[Node]) -> Option<usize> {
+    field.iter().position(|n| {
+        matches!(n.kind, NodeKind::Transform(_))
+            && n.children.iter().any(|c| {
+                matches!(&c.kind, NodeKind::StaticMesh(m) if m.mesh.load.name().contains("soccerball"))
+            })
+    })
+}
+
 /// A robot model's visual subtree, ready to follow a robot in the world.
 #[derive(Debug, Clone)]
 pub struct RobotTemplate {

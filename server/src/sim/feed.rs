@@ -1,7 +1,6 @@
 //! The simulation's side of the monitor stream: what it knows of the game and the robots,
 //! handed to [`crate::monitor::Feed`] every second cycle and to a monitor when it connects.
 
-use spark_protocol::PlayMode;
 use spark_protocol::agent::Side;
 
 use super::Sim;
@@ -13,18 +12,12 @@ use crate::net::ClientId;
 pub const MONITOR_INTERVAL: u64 = 2;
 
 impl Sim {
-    /// The game as monitors see it. The soccer game comes later: time runs from the first
-    /// robot and the mode stays BeforeKickOff, as the agents' GS says.
+    /// The game as monitors see it (the referee's state, see `crate::game`).
     fn game_view(&self) -> GameView {
-        GameView {
-            time: 0.0,
-            team_left: self.teams.name(Side::Left).map(|n| n.to_string()),
-            team_right: self.teams.name(Side::Right).map(|n| n.to_string()),
-            half: 1,
-            score_left: 0,
-            score_right: 0,
-            play_mode: PlayMode::BeforeKickOff,
-        }
+        self.game.view(
+            self.teams.name(Side::Left).map(|n| n.to_string()),
+            self.teams.name(Side::Right).map(|n| n.to_string()),
+        )
     }
 
     fn robot_entries(&self) -> Vec<RobotEntry> {

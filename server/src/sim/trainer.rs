@@ -1,5 +1,6 @@
-//! Trainer commands from the monitor port that act on robots (§6.2, plus the Spark-RS
-//! extensions `setJoints` and `groundTruth`). Commands about the soccer game come with it.
+//! Trainer commands from the monitor port (§6.2): the game (kickOff, playMode, dropBall,
+//! ball, time, score), robots (agent pos/move, kill, repos) and the Spark-RS extensions
+//! `setJoints` and `groundTruth`.
 
 use spark_protocol::agent::Side;
 use spark_protocol::trainer::{Target, Team, TrainerCommand};
@@ -108,6 +109,42 @@ impl Sim {
                         a.close();
                     }
                 }
+            }
+            TrainerCommand::KickOff(team) => {
+                let side = side_of(team);
+                self.game.kick_off(&mut self.world, side);
+            }
+            TrainerCommand::PlayMode(mode) => {
+                self.game.trainer_play_mode(&mut self.world, mode);
+            }
+            TrainerCommand::DropBall => {
+                let players = self.players();
+                self.game.trainer_drop_ball(&mut self.world, &players);
+            }
+            TrainerCommand::Ball { pos, vel } => self.world.set_ball(pos, vel),
+            TrainerCommand::Time(t) => {
+                if t.is_finite() && t >= 0.0 {
+                    self.game.set_time(t);
+                } else {
+                    warn!("monitor {monitor}: time {t} refused (needs a finite T >= 0)");
+                }
+            }
+            TrainerCommand::Score { left, right } => self.game.set_score(left, right),
+            TrainerCommand::Repos(target) => {
+                let Some((team, unum)) = target.both() else {
+                    warn!(
+                        "monitor {monitor}: repos of the selected player is not supported, ignored"
+                    );
+                    return;
+                };
+                let players = self.players();
+                let Some(p) = side_of(team)
+                    .and_then(|s| players.iter().find(|p| (p.side, p.unum) == (s, unum)))
+                else {
+                    warn!("monitor {monitor}: no robot {team} {unum}, repos ignored");
+                    return;
+                };
+                crate::game::place::repos(&mut self.world, &players, p, self.game.rules());
             }
             // Already acted on when it arrived (see `Sim::handle`).
             TrainerCommand::KillSim => self.stop = true,

@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use crate::config::Config;
 use crate::net::{Doorbell, Listeners, NetConfig};
+use crate::record::Recorder;
 use crate::sim::{Sim, SimConfig, SimStats};
 use crate::world::World;
 
@@ -29,6 +30,9 @@ pub enum StartError {
     /// The simulation thread could not be started.
     #[error("cannot start the simulation thread: {0}")]
     Thread(std::io::Error),
+    /// `--record` cannot write its file.
+    #[error("{0}")]
+    Record(#[from] crate::record::RecordError),
     /// The simulation thread panicked (a bug: nothing in it should).
     #[error("the simulation thread panicked")]
     Panicked,
@@ -42,15 +46,28 @@ pub fn startup_line(agent: SocketAddr, monitor: SocketAddr, config: &Config) -> 
     )
 }
 
+/// The network runtime: `threads` tokio workers named `name`.
+pub fn runtime(threads: usize, name: &str) -> std::io::Result<tokio::runtime::Runtime> {
+    tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(threads)
+        .thread_name(name)
+        .enable_all()
+        .build()
+}
+
+/// Prints the startup line on stdout (the one line there: tests and scripts wait for it) and
+/// logs it.
+pub fn announce(line: &str) {
+    tracing::info!("{line}");
+    let mut stdout = std::io::stdout().lock();
+    let _ = writeln!(stdout, "{line}");
+    let _ = stdout.flush();
+}
+
 /// Runs the server on `world` until `(killsim)`. Prints the startup line on stdout once
 /// both ports are bound.
 pub fn run(config: &Config, world: World) -> Result<SimStats, StartError> {
-    let runtime = tokio::runtime::Builder::new_multi_thread()
-        .worker_threads(config.net_threads)
-        .thread_name("spark-net")
-        .enable_all()
-        .build()
-        .map_err(StartError::Runtime)?;
+    let runtime = runtime(config.net_threads, "spark-net").map_err(StartError::Runtime)?;
     let (agent, monitor) = (config.agent_addr(), config.monitor_addr());
     let bind_error = |source| StartError::Bind {
         agent,
@@ -66,6 +83,11 @@ pub fn run(config: &Config, world: World) -> Result<SimStats, StartError> {
     let net = NetConfig {
         send_queue: config.send_queue,
         max_frame_len: config.max_frame_len,
+        trainer: config.trainer,
+    };
+    let recorder = match &config.record {
+        Some(path) => Some(Recorder::create(path, config.record_step)?),
+        None => None,
     };
     {
         let _guard = runtime.enter();
@@ -75,18 +97,14 @@ pub fn run(config: &Config, world: World) -> Result<SimStats, StartError> {
     let sim = std::thread::Builder::new()
         .name("spark-sim".into())
         .spawn(move || {
-            Sim::new(sim_config, world, events_rx)
-                .with_doorbell(bell)
-                .run()
+            let sim = Sim::new(sim_config, world, events_rx).with_doorbell(bell);
+            match recorder {
+                Some(r) => sim.with_recorder(r).run(),
+                None => sim.run(),
+            }
         })
         .map_err(StartError::Thread)?;
-    let line = startup_line(agent, monitor, config);
-    tracing::info!("{line}");
-    let mut stdout = std::io::stdout().lock();
-    // The one line on stdout: tests and scripts wait for it.
-    let _ = writeln!(stdout, "{line}");
-    let _ = stdout.flush();
-    drop(stdout);
+    announce(&startup_line(agent, monitor, config));
     let stats = sim.join().map_err(|_| StartError::Panicked)?;
     runtime.shutdown_background();
     Ok(stats)

@@ -41,6 +41,14 @@ pub struct Config {
     pub vision_noise: bool,
     /// Seed of the vision noise: the same seed and command stream give the same perceptions.
     pub seed: u64,
+    /// Address of the monitor listener when it differs from `bind` (e.g. loopback only).
+    pub monitor_bind: Option<IpAddr>,
+    /// Accept trainer commands on the monitor port (`--no-trainer` turns them off).
+    pub trainer: bool,
+    /// Write the game log (SimSpark's `sparkmonitor.log` format, §8) to this file.
+    pub record: Option<PathBuf>,
+    /// Simulated seconds between log lines (SimSpark's `$monitorLoggerStep`, 0.2).
+    pub record_step: f64,
 }
 
 impl Default for Config {
@@ -59,6 +67,10 @@ impl Default for Config {
             net_threads: 2,
             vision_noise: true,
             seed: 0,
+            monitor_bind: None,
+            trainer: true,
+            record: None,
+            record_step: crate::record::DEFAULT_STEP,
         }
     }
 }
@@ -69,9 +81,14 @@ impl Config {
         SocketAddr::new(self.bind, self.agent_port)
     }
 
-    /// The monitor listener's address.
+    /// The monitor listener's address (`monitor_bind`, else `bind`).
     pub fn monitor_addr(&self) -> SocketAddr {
-        SocketAddr::new(self.bind, self.monitor_port)
+        SocketAddr::new(self.monitor_bind.unwrap_or(self.bind), self.monitor_port)
+    }
+
+    /// Cycles between log lines: the record step in whole cycles (at least one).
+    pub fn record_interval(&self) -> u64 {
+        crate::record::interval_cycles(self.record_step)
     }
 
     /// `sync` / `no sync`, `real time` / `no real time`, plus `simspark lag` when on: the
@@ -85,6 +102,12 @@ impl Config {
         });
         if self.simspark_lag {
             s.push_str(", simspark lag");
+        }
+        if !self.trainer {
+            s.push_str(", no trainer");
+        }
+        if let Some(path) = &self.record {
+            s.push_str(&format!(", recording to {}", path.display()));
         }
         s
     }
@@ -137,6 +160,10 @@ struct FileConfig {
     net_threads: Option<usize>,
     vision_noise: Option<bool>,
     seed: Option<u64>,
+    monitor_bind: Option<IpAddr>,
+    trainer: Option<bool>,
+    record: Option<PathBuf>,
+    record_step: Option<f64>,
 }
 
 /// `spark-server`: the command line.
@@ -161,6 +188,10 @@ pub enum CliCommand {
     /// Benchmark: start this binary in --train mode against raw TCP agents and report
     /// cycles/s and server CPU time per cycle, next to the bare physics step rate.
     Bench(crate::bench::BenchArgs),
+    /// Serve a recorded game log on the monitor port (pause, step and seek by commands).
+    Replay(crate::replay::ReplayArgs),
+    /// Draw the scene at one moment of a game log into a PNG.
+    Snapshot(crate::snapshot::SnapshotArgs),
 }
 
 /// The server's flags (also usable with a subcommand).
@@ -217,6 +248,18 @@ pub struct Flags {
     /// Seed of the vision noise [default: 0].
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
+    /// Address of the monitor port when it differs from --bind (e.g. 127.0.0.1).
+    #[arg(long, value_name = "ADDR")]
+    pub monitor_bind: Option<IpAddr>,
+    /// Refuse trainer commands on the monitor port (the scene stream still flows).
+    #[arg(long)]
+    pub no_trainer: bool,
+    /// Write the game log to FILE (SimSpark's sparkmonitor.log format).
+    #[arg(long, value_name = "FILE")]
+    pub record: Option<PathBuf>,
+    /// Simulated seconds between log lines [default: 0.2].
+    #[arg(long, value_name = "SECONDS")]
+    pub record_step: Option<f64>,
 }
 
 fn parse_on_off(s: &str) -> Result<bool, String> {
@@ -289,6 +332,18 @@ impl Flags {
         if let Some(v) = file.seed {
             c.seed = v;
         }
+        if let Some(v) = file.monitor_bind {
+            c.monitor_bind = Some(v);
+        }
+        if let Some(v) = file.trainer {
+            c.trainer = v;
+        }
+        if let Some(v) = file.record {
+            c.record = Some(v);
+        }
+        if let Some(v) = file.record_step {
+            c.record_step = v;
+        }
         // Then the command line.
         if self.train {
             c.sync = true;
@@ -338,6 +393,24 @@ impl Flags {
         }
         if let Some(v) = self.seed {
             c.seed = v;
+        }
+        if let Some(v) = self.monitor_bind {
+            c.monitor_bind = Some(v);
+        }
+        if self.no_trainer {
+            c.trainer = false;
+        }
+        if let Some(v) = &self.record {
+            c.record = Some(v.clone());
+        }
+        if let Some(v) = self.record_step {
+            c.record_step = v;
+        }
+        if !crate::record::valid_step(c.record_step) {
+            return Err(ConfigError::Invalid {
+                name: "record-step",
+                why: "must be a whole number of 0.02 s cycles, at most 3600 s",
+            });
         }
         if c.send_queue == 0 {
             return Err(ConfigError::Invalid {
@@ -446,5 +519,40 @@ mod tests {
             Err(ConfigError::Invalid { .. })
         ));
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn monitor_bind_trainer_and_record() {
+        let c = parse(&[]);
+        assert!(c.trainer && c.record.is_none() && c.monitor_bind.is_none());
+        assert_eq!(c.record_interval(), 10);
+        let c = parse(&[
+            "--bind",
+            "0.0.0.0",
+            "--monitor-bind",
+            "127.0.0.1",
+            "--no-trainer",
+            "--record",
+            "game.log",
+            "--record-step",
+            "0.04",
+        ]);
+        assert_eq!(c.monitor_addr().ip(), IpAddr::V4(Ipv4Addr::LOCALHOST));
+        assert_eq!(c.agent_addr().ip(), IpAddr::V4(Ipv4Addr::UNSPECIFIED));
+        assert!(!c.trainer);
+        assert_eq!(c.record.as_deref(), Some(Path::new("game.log")));
+        assert_eq!(c.record_interval(), 2);
+        assert!(
+            c.mode_description()
+                .ends_with("no trainer, recording to game.log")
+        );
+        for bad in ["0", "-1", "0.03", "nan"] {
+            let arg = format!("--record-step={bad}");
+            let cli = Cli::try_parse_from(["spark-server", arg.as_str()]).unwrap();
+            assert!(
+                matches!(cli.flags.resolve(), Err(ConfigError::Invalid { .. })),
+                "{bad}"
+            );
+        }
     }
 }

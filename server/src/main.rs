@@ -7,6 +7,17 @@ use clap::Parser;
 use spark_server::config::{Cli, CliCommand};
 use spark_server::world::{World, WorldConfig};
 
+/// Exit status of a subcommand, its error logged.
+fn report<E: std::fmt::Display>(what: &str, result: Result<(), E>) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            tracing::error!("{what}: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -17,14 +28,26 @@ fn main() -> ExitCode {
         .with_ansi(std::io::stderr().is_terminal())
         .init();
     let cli = Cli::parse();
-    if let Some(CliCommand::Bench(args)) = &cli.command {
-        return match spark_server::bench::run(args) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                tracing::error!("bench: {e}");
-                ExitCode::FAILURE
-            }
-        };
+    match &cli.command {
+        Some(CliCommand::Bench(args)) => return report("bench", spark_server::bench::run(args)),
+        Some(CliCommand::Replay(args)) => {
+            return report("replay", spark_server::replay::run(args, &cli.flags));
+        }
+        Some(CliCommand::Snapshot(args)) => {
+            let done = spark_server::snapshot::run(args).map(|(line, layout)| {
+                // The one line on stdout: where world points are in the picture.
+                println!(
+                    "snapshot: line {line} of {} written to {} ({}x{} px); {}",
+                    args.file.display(),
+                    args.out.display(),
+                    layout.size.0,
+                    layout.size.1,
+                    layout.describe()
+                );
+            });
+            return report("snapshot", done);
+        }
+        None => {}
     }
     let config = match cli.flags.resolve() {
         Ok(c) => c,

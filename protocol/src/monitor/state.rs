@@ -198,6 +198,37 @@ impl GameState {
         self.params.get(i).copied().flatten()
     }
 
+    /// Every predicate known, in the order of a full state: the parameters, the play-mode
+    /// names, time, team names, half, scores, play mode, and the pass-mode waits while
+    /// active. Fouls are events and are left out. Writing a scene's full state from this
+    /// after a seek gives a monitor what it would have accumulated from the stream.
+    pub fn full_items(&self) -> Vec<GameStateItem> {
+        let mut items: Vec<GameStateItem> = FieldParam::ALL
+            .iter()
+            .zip(&self.params)
+            .filter_map(|(p, v)| v.map(|v| GameStateItem::Param(*p, v)))
+            .collect();
+        if !self.play_modes.is_empty() {
+            items.push(GameStateItem::PlayModes(self.play_modes.clone()));
+        }
+        items.extend(self.time.map(GameStateItem::Time));
+        items.extend(self.team_left.clone().map(GameStateItem::TeamLeft));
+        items.extend(self.team_right.clone().map(GameStateItem::TeamRight));
+        items.extend(self.half.map(GameStateItem::Half));
+        items.extend(self.score_left.map(GameStateItem::ScoreLeft));
+        items.extend(self.score_right.map(GameStateItem::ScoreRight));
+        items.extend(self.play_mode.map(GameStateItem::PlayMode));
+        items.extend(
+            self.pass_mode_score_wait_left
+                .map(GameStateItem::PassModeScoreWaitLeft),
+        );
+        items.extend(
+            self.pass_mode_score_wait_right
+                .map(GameStateItem::PassModeScoreWaitRight),
+        );
+        items
+    }
+
     /// Takes in one message's game-state predicates.
     pub fn update(&mut self, items: &[GameStateItem]) {
         self.pass_mode_score_wait_left = None;
@@ -265,6 +296,29 @@ impl SceneState {
                 None => Err(ApplyError::NoFullState),
             },
         }
+    }
+
+    /// The current moment as one full-state message (game state from
+    /// [`GameState::full_items`]); `None` before the first full state.
+    pub fn full_message(&self) -> Option<MonitorMessage> {
+        Some(MonitorMessage {
+            game_state: self.game.full_items(),
+            scene: Scene::Full(self.scene.clone()?),
+        })
+    }
+
+    /// Each player with its torso's world position: the first transform under its top-level
+    /// node (SimSpark's robot layout: the container, then the torso body).
+    pub fn torsos(&self) -> Vec<(Robot, [f64; 3])> {
+        let scene = self.scene.as_deref().unwrap_or(&[]);
+        self.robots()
+            .into_iter()
+            .filter_map(|r| {
+                let top = scene.get(r.index)?;
+                let torso = top.children.first()?.transform()?;
+                Some((r, (*top.transform()? * *torso).position()))
+            })
+            .collect()
     }
 
     /// The players in the current scene ([`find_robots`]).

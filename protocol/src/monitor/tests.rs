@@ -224,3 +224,41 @@ fn deepest_nesting_the_parser_allows() {
         ErrorKind::TooDeep(_)
     ));
 }
+
+/// The messages (`M` lines) of a reference transcript.
+fn transcript(name: &str) -> Vec<String> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../shared/reference/transcripts")
+        .join(name);
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+    text.lines()
+        .filter_map(|l| l.strip_prefix("M\t"))
+        .map(str::to_owned)
+        .collect()
+}
+
+#[test]
+fn a_scene_state_writes_back_the_full_state_it_was_given() {
+    let messages = transcript("monitor_first3_1ag_sync.txt");
+    let mut state = SceneState::new();
+    assert!(state.full_message().is_none());
+    state
+        .update(MonitorMessage::parse(&messages[0]).unwrap())
+        .unwrap();
+    assert_eq!(state.full_message().unwrap().to_text(), messages[0]);
+    for m in &messages[1..] {
+        state.update(MonitorMessage::parse(m).unwrap()).unwrap();
+    }
+    // After the partial updates: the same tree with their transforms and time.
+    let full = state.full_message().unwrap();
+    let mut again = SceneState::new();
+    again.update(full.clone()).unwrap();
+    assert_eq!(again.scene, state.scene);
+    assert_eq!(again.game.time, state.game.time);
+    assert_eq!(full.game_state.len(), 24);
+    // The one robot, its torso above the ground.
+    let torsos = state.torsos();
+    assert_eq!(torsos.len(), 1);
+    assert_eq!((torsos[0].0.team, torsos[0].0.unum), (Team::Left, 1));
+    assert!(torsos[0].1[2] > 0.1, "{:?}", torsos[0].1);
+}

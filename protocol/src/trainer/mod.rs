@@ -21,6 +21,11 @@
 //!   add the torso's exact pose to the perceptions of the robots named (all robots when
 //!   neither team nor number is given; `enable` defaults to 1).
 //!
+//! # Replay
+//!
+//! [`replay`] has the commands `spark-server replay` takes on the same port (pause, play,
+//! speed, step, seek).
+//!
 //! # Extending
 //!
 //! [`TrainerCommand`] is `#[non_exhaustive]`. A project extension (say, setting a robot's
@@ -28,12 +33,14 @@
 //! name) and one arm in `write::command`.
 
 mod parse;
+pub mod replay;
 mod write;
 
 #[cfg(test)]
 mod tests;
 
 pub use parse::{commands_of, parse_commands};
+pub use replay::{ReplayCommand, parse_replay_commands};
 
 use std::fmt;
 

@@ -117,7 +117,8 @@ fn bare_command(e: Expr<'_, '_>, command: TrainerCommand) -> Result<TrainerComma
     Ok(command)
 }
 
-fn out_of_range(e: Expr<'_, '_>, what: &'static str) -> ParseError {
+/// An out-of-range error naming the value (shared with the replay commands).
+pub(super) fn out_of_range(e: Expr<'_, '_>, what: &'static str) -> ParseError {
     e.error(ErrorKind::OutOfRange {
         what,
         value: Found::new(e.text()),

@@ -83,6 +83,8 @@ pub struct Feed {
     structure: u64,
     key: StructureKey,
     buffer: String,
+    /// The game log, with `--record`.
+    recorder: Option<crate::record::Recorder>,
     /// Figures of the last update.
     pub stats: UpdateStats,
 }
@@ -113,8 +115,19 @@ impl Feed {
             structure: 0,
             key: Vec::new(),
             buffer: String::new(),
+            recorder: None,
             stats: UpdateStats::default(),
         }
+    }
+
+    /// Writes the game log with `recorder` from now on.
+    pub fn set_recorder(&mut self, recorder: crate::record::Recorder) {
+        self.recorder = Some(recorder);
+    }
+
+    /// Whether the game log wants a line after `cycle`.
+    pub fn record_due(&self, cycle: u64) -> bool {
+        self.recorder.as_ref().is_some_and(|r| r.due(cycle))
     }
 
     /// The whole scene now: the field, then each robot as a top-level node.
@@ -130,13 +143,15 @@ impl Feed {
         nodes
     }
 
-    /// Sends this update to `monitors`: each gets a full state or a partial update.
+    /// Sends this update to `monitors`: each gets a full state or a partial update; with
+    /// `record` (the cycle just run) the game log gets its line too.
     pub fn update<'a>(
         &mut self,
         world: &World,
         robots: &[RobotEntry],
         game: &GameView,
         monitors: impl Iterator<Item = (&'a u64, &'a mut MonitorClient)>,
+        record: Option<u64>,
     ) {
         let start = Instant::now();
         let key: StructureKey = robots
@@ -153,6 +168,9 @@ impl Feed {
             game,
             scene: &scene,
         };
+        if let (Some(cycle), Some(r)) = (record, self.recorder.as_mut()) {
+            r.record(&frame, cycle);
+        }
         for (id, m) in monitors {
             let pending = m.stream.next(&frame);
             self.buffer.clear();

@@ -10,6 +10,7 @@ use std::time::Duration;
 
 use futures::StreamExt;
 use spark_protocol::agent::Command;
+use spark_protocol::trainer::TrainerCommand;
 use spark_protocol::{FrameCodec, FrameError, ParseError, trainer};
 use tokio::net::TcpStream;
 use tokio::net::tcp::OwnedReadHalf;
@@ -158,7 +159,7 @@ async fn read_loop(
         };
         let event = match conn.kind {
             ClientKind::Agent => agent_event(conn, &frame),
-            ClientKind::Monitor => monitor_event(conn, &frame),
+            ClientKind::Monitor => monitor_event(conn, &frame, cfg.trainer),
         };
         if let Some(event) = event {
             let syn = matches!(&event, Event::Agent { commands, .. }
@@ -196,17 +197,40 @@ fn agent_event(conn: &mut Conn, frame: &[u8]) -> Option<Event> {
     })
 }
 
-fn monitor_event(conn: &mut Conn, frame: &[u8]) -> Option<Event> {
+fn monitor_event(conn: &mut Conn, frame: &[u8], trainer_on: bool) -> Option<Event> {
     let Ok(text) = std::str::from_utf8(frame) else {
         conn.warn(format_args!("message is not UTF-8, ignored"));
         return None;
     };
     let parsed = trainer::parse_commands(text);
-    let commands = valid_commands(conn, frame, parsed, "trainer command")?;
+    let mut commands = valid_commands(conn, frame, parsed, "trainer command")?;
+    if !trainer_on {
+        commands.retain(|c| {
+            let allowed = monitor_request(c);
+            if !allowed {
+                conn.warn(format_args!(
+                    "trainer commands are off (--no-trainer): {c} refused"
+                ));
+            }
+            allowed
+        });
+        if commands.is_empty() {
+            return None;
+        }
+    }
     Some(Event::Trainer {
         client: conn.id,
         commands,
     })
+}
+
+/// Whether a command is a monitor's own request, which `--no-trainer` lets through: it asks
+/// for the stream and changes nothing in the game.
+fn monitor_request(c: &TrainerCommand) -> bool {
+    matches!(
+        c,
+        TrainerCommand::Init | TrainerCommand::RequestFullState | TrainerCommand::GetAck
+    )
 }
 
 /// The commands of one message that parsed; a log line for the message if it is not

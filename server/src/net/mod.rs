@@ -9,6 +9,7 @@
 //! | frame longer than `--max-frame-len` (1 MiB), truncated frame at close, read error | connection closed |
 //! | malformed s-expression, invalid UTF-8 on the monitor port | that message ignored |
 //! | a command that does not parse (NaN, inf, garbage numbers, wrong arity) | that command ignored, the rest of the message kept |
+//! | a trainer command with `--no-trainer` (all but `init`, `reqfullstate`, `getAck`) | that command refused |
 //!
 //! Writers send whole frames from a bounded queue; the simulation drops a whole message when a
 //! client's queue is full and never waits for a socket. When nothing is queued the simulation
@@ -39,6 +40,10 @@ pub struct NetConfig {
     pub send_queue: usize,
     /// Largest frame accepted.
     pub max_frame_len: usize,
+    /// Trainer commands accepted on the monitor port; when false (`--no-trainer`) only the
+    /// monitor's own requests (`init`, `reqfullstate`, `getAck`) pass, everything else is
+    /// refused with a log line.
+    pub trainer: bool,
 }
 
 /// The two bound listeners.

@@ -7,6 +7,7 @@ use super::Sim;
 use crate::monitor::RobotEntry;
 use crate::monitor::game::GameView;
 use crate::net::ClientId;
+use crate::record::Recorder;
 
 /// Cycles between monitor updates (§6.1: every second cycle, 25 Hz of simulated time).
 pub const MONITOR_INTERVAL: u64 = 2;
@@ -34,12 +35,32 @@ impl Sim {
             .collect()
     }
 
+    /// Writes the game log with `recorder` (`--record`).
+    pub fn with_recorder(mut self, recorder: Recorder) -> Self {
+        self.feed.set_recorder(recorder);
+        self
+    }
+
+    /// After a cycle: the monitors' update every [`MONITOR_INTERVAL`] cycles and the game
+    /// log's line every record step, from one scene.
+    pub(super) fn feed_cycle(&mut self) {
+        let cycle = self.stats.cycles;
+        let monitors = cycle % MONITOR_INTERVAL == 0 && !self.monitors.is_empty();
+        let record = self.feed.record_due(cycle).then_some(cycle);
+        if monitors || record.is_some() {
+            self.send_scene(None, monitors, record);
+        }
+    }
+
     /// Sends the monitors their update (all of them, or only `only`, a monitor that just
     /// connected and gets its full state at once).
     pub(super) fn update_monitors(&mut self, only: Option<ClientId>) {
-        if self.monitors.is_empty() {
-            return;
+        if !self.monitors.is_empty() {
+            self.send_scene(only, true, None);
         }
+    }
+
+    fn send_scene(&mut self, only: Option<ClientId>, to_monitors: bool, record: Option<u64>) {
         let robots = self.robot_entries();
         let game = self.game_view();
         let Sim {
@@ -54,7 +75,8 @@ impl Sim {
             &game,
             monitors
                 .iter_mut()
-                .filter(|(id, _)| only.is_none_or(|o| o == **id)),
+                .filter(|(id, _)| to_monitors && only.is_none_or(|o| o == **id)),
+            record,
         );
     }
 }

@@ -8,5 +8,8 @@ pub mod config;
 pub mod game;
 pub mod monitor;
 pub mod net;
+pub mod record;
+pub mod replay;
 pub mod sim;
+pub mod snapshot;
 pub mod world;

@@ -178,9 +178,7 @@ impl Sim {
         self.referee();
         self.stats.cycles += 1;
         self.sense();
-        if self.stats.cycles % feed::MONITOR_INTERVAL == 0 {
-            self.update_monitors(None);
-        }
+        self.feed_cycle();
         true
     }
 

@@ -13,4 +13,6 @@ pub mod a3c;
 pub mod client;
 pub mod env;
 pub mod episode;
+pub mod evaluate;
 pub mod servers;
+pub mod train;

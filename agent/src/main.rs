@@ -1,4 +1,4 @@
-//! `spark-agent`: the Spark-RS agent binary. For now it carries the motion clip tools.
+//! `spark-agent`: the Spark-RS agent binary, a thin shell over the `spark_agent` library.
 
 mod cli;
 
@@ -6,7 +6,10 @@ use clap::Parser;
 
 fn main() -> std::process::ExitCode {
     tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
         .with_writer(std::io::stderr)
         .init();
     match cli::Cli::parse().run() {

@@ -106,7 +106,7 @@ impl Global {
     pub fn save(&self, dir: &Path) -> Result<(), CheckpointError> {
         std::fs::create_dir_all(dir).map_err(|e| CheckpointError::io(dir, e))?;
         let weights = dir.join("model.safetensors");
-        let tmp = dir.join("model.safetensors.tmp");
+        let tmp = dir.join("model.tmp.safetensors");
         self.model.vs.save(&tmp)?;
         std::fs::rename(&tmp, &weights).map_err(|e| CheckpointError::io(&weights, e))?;
         let meta = Checkpoint {

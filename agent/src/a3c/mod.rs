@@ -15,7 +15,7 @@ mod worker;
 pub use global::{Checkpoint, CheckpointError, Counters, Global, read_checkpoint};
 pub use model::{ActorCritic, Forward, LOG_STD_MAX, LOG_STD_MIN, ModelShape, entropy, log_prob};
 pub use rollout::{Rollout, advantages};
-pub use worker::{Heal, Worker, WorkerEvent, WorldSource};
+pub use worker::{Heal, Timing, Worker, WorkerEvent, WorldSource};
 
 use serde::{Deserialize, Serialize};
 
@@ -51,9 +51,9 @@ impl Default for A3cConfig {
             lambda: 0.95,
             entropy: 1e-3,
             value_coef: 0.5,
-            learning_rate: 3e-4,
+            learning_rate: 1e-4,
             grad_clip: 0.5,
-            initial_log_std: -1.0,
+            initial_log_std: -2.0,
         }
     }
 }

@@ -42,7 +42,7 @@ impl Default for ControlConfig {
         ControlConfig {
             mode: ActionMode::Residual,
             kp: 10.0,
-            residual_scale: 2.0,
+            residual_scale: 1.0,
             all_joints: false,
         }
     }

@@ -65,6 +65,9 @@ pub enum EnvError {
     /// The server never showed the reset pose.
     #[error("the server did not apply the reset pose after {0} attempts")]
     ResetNotApplied(usize),
+    /// The world could not be started, or a recording not written.
+    #[error("{0}")]
+    World(String),
     /// `step` without a `reset`.
     #[error("step before reset")]
     NotReset,
@@ -161,6 +164,11 @@ impl Env {
     /// The reference motion.
     pub fn reference(&self) -> &Reference {
         &self.reference
+    }
+
+    /// The robot's state in the last perception of the episode in flight.
+    pub fn sensed(&self) -> Option<&Sensed> {
+        self.state.as_ref()
     }
 
     /// Connections made after the first.

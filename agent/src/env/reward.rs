@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::observation::Sensed;
 use super::reference::{PoseFeatures, RefFrame};
@@ -12,7 +12,7 @@ use super::reference::{PoseFeatures, RefFrame};
 pub const DEFAULT_REWARDS: &str = include_str!("../../config/rewards.toml");
 
 /// A term `weight * exp(-k * error)`.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Term {
     /// Weight of the term.
@@ -32,7 +32,7 @@ impl Term {
 }
 
 /// Balance bonuses.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Balance {
     /// Gyro magnitude (deg/s) below which the gyro bonus is paid.
@@ -46,7 +46,7 @@ pub struct Balance {
 }
 
 /// When an episode ends early.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Termination {
     /// A torso centre lower than this (m) is a fall.
@@ -58,7 +58,7 @@ pub struct Termination {
 }
 
 /// Every reward setting.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RewardConfig {
     /// The 2019 report's term over squared degree errors of the active joints.
@@ -216,7 +216,7 @@ mod tests {
     #[test]
     fn default_file_parses_and_unknown_keys_are_refused() {
         let c = RewardConfig::default();
-        assert_eq!(c.pose.weight, 0.65);
+        assert_eq!(c.pose.weight, 0.2);
         let bad = DEFAULT_REWARDS.replace("[pose]", "[pose]\nwieght = 1.0");
         assert!(RewardConfig::parse(&bad).is_err());
     }

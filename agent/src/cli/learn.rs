@@ -1,0 +1,495 @@
+//! The learning subcommands: `train`, `eval`, `play`, `replay`, `bench` and `demo`.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+use anyhow::{Context as _, bail};
+use clap::Args;
+use spark_agent::a3c::Global;
+use spark_agent::env::action::ActionMode;
+use spark_agent::env::reward::RewardConfig;
+use spark_agent::episode::{Episode, replay as run_replay};
+use spark_agent::evaluate::{Driver, EvalWorld, Report, evaluate};
+use spark_agent::servers::{ServerProcess, ServerSpec, find_server_binary};
+use spark_agent::train::settings::ClipSource;
+use spark_agent::train::{Budget, RunSettings, ServerAddress, TrainOptions, train as run_train};
+use spark_motions::render::contact_sheet;
+
+/// Settings shared by the commands that build a run.
+#[derive(Debug, Args, Clone)]
+pub struct RunArgs {
+    /// Clip: a clip file, or a hand-made clip (wave, squat, walk-in-place, hands-opposite).
+    #[arg(long)]
+    clip: String,
+    /// Workers (default: the number of cores).
+    #[arg(long)]
+    workers: Option<usize>,
+    /// Seed of weights, start frames and exploration.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Reward file (TOML; default: the built-in config/rewards.toml).
+    #[arg(long)]
+    rewards: Option<PathBuf>,
+    /// Longest episode in steps of 0.02 s.
+    #[arg(long, default_value_t = 250)]
+    max_steps: usize,
+    /// Start every episode at frame 0 instead of a random frame.
+    #[arg(long)]
+    no_random_start: bool,
+    /// How actions drive the joints.
+    #[arg(long, value_enum, default_value_t = ActionMode::Residual)]
+    mode: ActionMode,
+    /// Proportional gain of the baseline controller, 1/s.
+    #[arg(long, default_value_t = 10.0)]
+    kp: f64,
+    /// Largest learned correction, rad/s (residual mode).
+    #[arg(long, default_value_t = 1.0)]
+    residual_scale: f64,
+    /// Learn every joint, not only those the clip moves.
+    #[arg(long)]
+    all_joints: bool,
+    /// Adam learning rate.
+    #[arg(long)]
+    learning_rate: Option<f64>,
+}
+
+impl RunArgs {
+    fn settings(&self) -> anyhow::Result<RunSettings> {
+        let mut s = RunSettings::new(ClipSource::parse(&self.clip));
+        if let Some(w) = self.workers {
+            if w == 0 {
+                bail!("--workers must be at least 1");
+            }
+            s.workers = w;
+        }
+        s.seed = self.seed;
+        if let Some(path) = &self.rewards {
+            s.rewards = RewardConfig::load(path)?;
+        }
+        s.max_steps = self.max_steps.max(1);
+        s.random_start = !self.no_random_start;
+        s.control.mode = self.mode;
+        s.control.kp = self.kp;
+        s.control.residual_scale = self.residual_scale;
+        s.control.all_joints = self.all_joints;
+        if let Some(lr) = self.learning_rate {
+            s.a3c.learning_rate = lr;
+        }
+        s.reference().map_err(anyhow::Error::msg)?;
+        Ok(s)
+    }
+}
+
+/// Where servers come from.
+#[derive(Debug, Args, Clone, Default)]
+pub struct WorldArgs {
+    /// Use running servers (HOST:PORT = agent port, monitor port + 100; or
+    /// HOST:PORT/MONITOR_PORT), one worker each, instead of starting them.
+    #[arg(long = "server", num_args = 1..)]
+    servers: Vec<ServerAddress>,
+    /// The spark-server binary to start (default: next to spark-agent, then PATH).
+    #[arg(long)]
+    server_bin: Option<PathBuf>,
+}
+
+impl WorldArgs {
+    fn binary(&self) -> anyhow::Result<PathBuf> {
+        match &self.server_bin {
+            Some(b) => Ok(b.clone()),
+            None => find_server_binary().context(
+                "no spark-server binary (build it with cargo build --release, or pass --server-bin)",
+            ),
+        }
+    }
+
+    fn eval_world(&self, log: Option<PathBuf>) -> anyhow::Result<EvalWorld> {
+        Ok(match self.servers.first() {
+            Some(a) => EvalWorld::External(*a),
+            None => EvalWorld::Spawn(ServerSpec {
+                binary: self.binary()?,
+                flags: Vec::new(),
+                log,
+            }),
+        })
+    }
+}
+
+/// `train --clip CLIP [--workers N] [--minutes M | --steps S] [--out RUN_DIR] [--seed K]`.
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    #[command(flatten)]
+    run: RunArgs,
+    #[command(flatten)]
+    world: WorldArgs,
+    /// Stop after this many minutes.
+    #[arg(long)]
+    minutes: Option<f64>,
+    /// Stop at this many environment steps (over the whole run).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Run folder (default runs/<clip name>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Continue the run in --out from its last checkpoint, with its settings.
+    #[arg(long)]
+    resume: bool,
+    /// Checkpoint every this many updates.
+    #[arg(long, default_value_t = 200)]
+    checkpoint_every: u64,
+}
+
+/// `eval --policy RUN [--clip CLIP] [--episodes K]`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// Run folder of a training run.
+    #[arg(long)]
+    policy: PathBuf,
+    /// Clip to evaluate on (default: the run's).
+    #[arg(long)]
+    clip: Option<String>,
+    /// Episodes.
+    #[arg(long, default_value_t = 5)]
+    episodes: usize,
+    /// Folder for the recorded episodes and pictures (default RUN/eval).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    world: WorldArgs,
+}
+
+/// `play --clip CLIP`: the open-loop baseline.
+#[derive(Debug, Args)]
+pub struct PlayArgs {
+    #[command(flatten)]
+    run: RunArgs,
+    /// Episodes.
+    #[arg(long, default_value_t = 1)]
+    episodes: usize,
+    /// Folder for the recorded episodes and pictures.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    world: WorldArgs,
+}
+
+/// `replay EPISODE [--server HOST:PORT]`.
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// A recorded episode (`episode-K.json` from eval or play).
+    episode: PathBuf,
+    #[command(flatten)]
+    world: WorldArgs,
+    /// Extra flags for the server started for the replay (e.g. `--simspark-lag`).
+    #[arg(long = "server-flag", allow_hyphen_values = true)]
+    server_flags: Vec<String>,
+}
+
+/// `bench [--clip CLIP] [--seconds S]`.
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Clip.
+    #[arg(long, default_value = "wave")]
+    clip: String,
+    /// Seconds of training per worker count.
+    #[arg(long, default_value_t = 20.0)]
+    seconds: f64,
+    #[command(flatten)]
+    world: WorldArgs,
+}
+
+/// `demo [--minutes M] [--out DIR]`: the main job.
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    /// Clip.
+    #[arg(long, default_value = "wave")]
+    clip: String,
+    /// Minutes of training.
+    #[arg(long, default_value_t = 10.0)]
+    minutes: f64,
+    /// Run folder.
+    #[arg(long, default_value = "runs/demo")]
+    out: PathBuf,
+    #[command(flatten)]
+    world: WorldArgs,
+}
+
+fn stop_flag() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    if let Err(e) = ctrlc::set_handler(move || {
+        tracing::warn!("interrupted: stopping after the current updates (checkpoint follows)");
+        flag.store(true, std::sync::atomic::Ordering::Relaxed);
+    }) {
+        tracing::warn!("no Ctrl-C handler: {e}");
+    }
+    stop
+}
+
+fn clip_stem(clip: &str) -> String {
+    Path::new(clip)
+        .file_stem()
+        .map_or_else(|| clip.to_string(), |s| s.to_string_lossy().into_owned())
+}
+
+/// `train`.
+pub fn train(a: TrainArgs) -> anyhow::Result<()> {
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(clip_stem(&a.run.clip)));
+    let settings = if a.resume {
+        RunSettings::load(&out).map_err(anyhow::Error::msg)?
+    } else {
+        a.run.settings()?
+    };
+    let options = TrainOptions {
+        out: out.clone(),
+        resume: a.resume,
+        budget: Budget {
+            minutes: a.minutes,
+            steps: a.steps,
+        },
+        servers: a.world.servers.clone(),
+        server_binary: if a.world.servers.is_empty() {
+            Some(a.world.binary()?)
+        } else {
+            None
+        },
+        checkpoint_every: a.checkpoint_every.max(1),
+        progress: true,
+    };
+    if a.minutes.is_none() && a.steps.is_none() {
+        tracing::info!("no --minutes or --steps: training until Ctrl-C");
+    }
+    let s = run_train(&settings, &options, stop_flag())?;
+    println!(
+        "trained {} updates, {} steps, {} episodes in {:.0} s ({:.0} steps/s); mean return {:.3}, tracking {:.2}°; {} failures healed, {} servers restarted",
+        s.counters.updates,
+        s.counters.steps,
+        s.counters.episodes,
+        s.seconds,
+        s.counters.steps as f64 / s.seconds.max(1e-9),
+        s.mean_return,
+        s.tracking_deg,
+        s.heals,
+        s.restarts
+    );
+    println!("run folder: {}", out.display());
+    Ok(())
+}
+
+fn print_report(label: &str, r: &Report) {
+    println!(
+        "{label}: {} episodes, tracking error {:.2}°, falls {:.0}%, mean return {:.3}",
+        r.episodes.len(),
+        r.tracking_deg(),
+        100.0 * r.fall_rate(),
+        r.mean_return()
+    );
+}
+
+fn pictures(dir: &Path, settings: &RunSettings, report: &Report) -> anyhow::Result<()> {
+    let reference = settings.reference().map_err(anyhow::Error::msg)?;
+    if let Some(first) = report.episodes.first() {
+        let sheet = dir.join("motion_sheet.png");
+        contact_sheet(&sheet, &first.motion, &reference.model, None, 8)?;
+        let clip = settings
+            .clip
+            .load(settings.robot_type)
+            .map_err(anyhow::Error::msg)?;
+        contact_sheet(
+            dir.join("reference_sheet.png"),
+            &clip,
+            &reference.model,
+            None,
+            8,
+        )?;
+        println!(
+            "contact sheets: {} (robot), {} (clip)",
+            sheet.display(),
+            dir.join("reference_sheet.png").display()
+        );
+    }
+    Ok(())
+}
+
+/// `eval`.
+pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
+    tch::set_num_threads(1);
+    let mut settings = RunSettings::load(&a.policy).map_err(anyhow::Error::msg)?;
+    if let Some(c) = &a.clip {
+        settings.clip = ClipSource::parse(c);
+    }
+    let global = Global::load(&a.policy.join("checkpoint"))?;
+    let reference = Arc::new(settings.reference().map_err(anyhow::Error::msg)?);
+    let out = a.out.clone().unwrap_or_else(|| a.policy.join("eval"));
+    let world = a.world.eval_world(Some(out.join("server.log")))?;
+    let report = evaluate(
+        &Driver::Policy(global.model()),
+        Arc::clone(&reference),
+        settings.env_config(None),
+        &world,
+        a.episodes,
+        Some(&out),
+    )?;
+    print_report("policy", &report);
+    let baseline = evaluate(
+        &Driver::Baseline,
+        reference,
+        settings.env_config(None),
+        &world,
+        a.episodes.min(2).max(1),
+        None,
+    )?;
+    print_report("open-loop baseline", &baseline);
+    pictures(&out, &settings, &report)?;
+    println!("recorded episodes: {}", out.display());
+    Ok(())
+}
+
+/// `play`.
+pub fn play(a: PlayArgs) -> anyhow::Result<()> {
+    let settings = a.run.settings()?;
+    let reference = Arc::new(settings.reference().map_err(anyhow::Error::msg)?);
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-play", clip_stem(&a.run.clip))));
+    let world = a.world.eval_world(Some(out.join("server.log")))?;
+    let report = evaluate(
+        &Driver::Baseline,
+        reference,
+        settings.env_config(None),
+        &world,
+        a.episodes.max(1),
+        Some(&out),
+    )?;
+    print_report("open-loop baseline", &report);
+    pictures(&out, &settings, &report)?;
+    Ok(())
+}
+
+/// `replay`.
+pub fn replay(a: ReplayArgs) -> anyhow::Result<()> {
+    let episode = Episode::load(&a.episode)?;
+    let _server;
+    let address = match a.world.servers.first() {
+        Some(s) => *s,
+        None => {
+            let spec = ServerSpec {
+                binary: a.world.binary()?,
+                flags: a.server_flags.clone(),
+                log: None,
+            };
+            let s = ServerProcess::spawn(&spec)?;
+            let addr = ServerAddress {
+                agent: s.agent,
+                monitor: s.monitor,
+            };
+            _server = s;
+            addr
+        }
+    };
+    let report = run_replay(
+        &episode,
+        address.agent,
+        address.monitor,
+        Duration::from_secs(10),
+    )?;
+    match report.mismatch {
+        None => {
+            println!(
+                "replay matches: {} perceptions identical to the recording ({} steps)",
+                report.compared,
+                episode.steps()
+            );
+            Ok(())
+        }
+        Some(m) => {
+            println!(
+                "replay differs at step {} (after {} identical perceptions):\n  recorded: {}\n  replayed: {}",
+                m.step,
+                report.compared - 1,
+                m.expected,
+                m.got
+            );
+            bail!("replay does not match the recording")
+        }
+    }
+}
+
+/// `bench`.
+pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
+    let binary = a.world.binary()?;
+    let dir = std::env::temp_dir().join(format!("spark-agent-bench-{}", std::process::id()));
+    println!(
+        "environment steps per second, training the {} clip for {:.0} s each",
+        a.clip, a.seconds
+    );
+    for workers in [1usize, 2] {
+        let mut settings = RunSettings::new(ClipSource::parse(&a.clip));
+        settings.workers = workers;
+        let options = TrainOptions {
+            out: dir.join(format!("w{workers}")),
+            resume: false,
+            budget: Budget {
+                minutes: Some(a.seconds / 60.0),
+                steps: None,
+            },
+            servers: Vec::new(),
+            server_binary: Some(binary.clone()),
+            checkpoint_every: u64::MAX,
+            progress: false,
+        };
+        let s = run_train(&settings, &options, Arc::new(AtomicBool::new(false)))?;
+        println!(
+            "{workers} worker(s): {:.0} steps/s ({} steps, {} updates); per step and worker: {}",
+            s.counters.steps as f64 / s.seconds,
+            s.counters.steps,
+            s.counters.updates,
+            s.timing.describe()
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+    Ok(())
+}
+
+/// `demo`.
+pub fn demo(a: DemoArgs) -> anyhow::Result<()> {
+    let run = RunArgs {
+        clip: a.clip.clone(),
+        workers: None,
+        seed: 0,
+        rewards: None,
+        max_steps: 250,
+        no_random_start: false,
+        mode: ActionMode::Residual,
+        kp: 10.0,
+        residual_scale: 1.0,
+        all_joints: false,
+        learning_rate: None,
+    };
+    train(TrainArgs {
+        run,
+        world: a.world.clone(),
+        minutes: Some(a.minutes),
+        steps: None,
+        out: Some(a.out.clone()),
+        resume: false,
+        checkpoint_every: 200,
+    })?;
+    eval(EvalArgs {
+        policy: a.out.clone(),
+        clip: None,
+        episodes: 5,
+        out: None,
+        world: a.world,
+    })?;
+    println!(
+        "learning curve: {}",
+        a.out.join("learning_curve.png").display()
+    );
+    Ok(())
+}

@@ -1,0 +1,184 @@
+//! Evaluation: run a policy (the deterministic mean of a trained actor) or the open-loop
+//! baseline (the clip's joint velocities with a proportional correction, no learning) for
+//! a number of episodes from the clip's first frame, record every episode, and report the
+//! tracking error, fall rate and return.
+//!
+//! Each episode runs on a fresh server when the evaluation starts its own, so every
+//! recorded episode can be replayed against a fresh server (see [`crate::episode`]).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use spark_motions::clip::{Clip, Frame, TorsoPose};
+use tracing::info;
+
+use crate::a3c::ActorCritic;
+use crate::env::reference::Reference;
+use crate::env::{Env, EnvConfig, EnvError};
+use crate::episode::Recorder;
+use crate::servers::{ServerProcess, ServerSpec};
+use crate::train::ServerAddress;
+
+/// What drives the robot.
+pub enum Driver<'a> {
+    /// A trained actor's mean action.
+    Policy(&'a ActorCritic),
+    /// The baseline controller alone (a zero residual).
+    Baseline,
+}
+
+/// One evaluated episode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeResult {
+    /// Sum of rewards.
+    pub ret: f64,
+    /// Mean tracking error over the clip's moving joints, degrees.
+    pub tracking_deg: f64,
+    /// Ended by a fall.
+    pub fallen: bool,
+    /// Steps.
+    pub steps: usize,
+    /// Where the recording went.
+    pub recording: Option<PathBuf>,
+    /// The robot's motion as a clip (measured angles and torso poses).
+    pub motion: Clip,
+}
+
+/// The summary of an evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// Every episode.
+    pub episodes: Vec<EpisodeResult>,
+}
+
+impl Report {
+    /// Mean tracking error, degrees.
+    pub fn tracking_deg(&self) -> f64 {
+        mean(self.episodes.iter().map(|e| e.tracking_deg))
+    }
+
+    /// Share of episodes that fell.
+    pub fn fall_rate(&self) -> f64 {
+        mean(self.episodes.iter().map(|e| f64::from(u8::from(e.fallen))))
+    }
+
+    /// Mean return.
+    pub fn mean_return(&self) -> f64 {
+        mean(self.episodes.iter().map(|e| e.ret))
+    }
+}
+
+fn mean(it: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = it.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+    if n == 0 { 0.0 } else { s / n as f64 }
+}
+
+/// Where evaluation episodes run.
+pub enum EvalWorld {
+    /// A fresh server per episode.
+    Spawn(ServerSpec),
+    /// One running server (episodes reconnect to it).
+    External(ServerAddress),
+}
+
+/// Runs `episodes` episodes and records each into `record_dir` (if given) as
+/// `episode-K.json`.
+pub fn evaluate(
+    driver: &Driver<'_>,
+    reference: Arc<Reference>,
+    mut config: EnvConfig,
+    world: &EvalWorld,
+    episodes: usize,
+    record_dir: Option<&Path>,
+) -> Result<Report, EnvError> {
+    config.random_start = false;
+    let mut results = Vec::with_capacity(episodes);
+    for k in 0..episodes {
+        let _server;
+        match world {
+            EvalWorld::Spawn(spec) => {
+                let s = ServerProcess::spawn(spec).map_err(|e| EnvError::World(e.to_string()))?;
+                config.agent = s.agent;
+                config.monitor = s.monitor;
+                _server = Some(s);
+            }
+            EvalWorld::External(a) => {
+                config.agent = a.agent;
+                config.monitor = a.monitor;
+                _server = None;
+            }
+        }
+        let mut env = Env::new(config.clone(), Arc::clone(&reference), k as u64);
+        if record_dir.is_some() {
+            env.record(Some(Recorder::new(&reference.name)));
+        }
+        let mut result = run_episode(driver, &mut env)?;
+        if let (Some(dir), Some(rec)) = (record_dir, env.take_recorder()) {
+            std::fs::create_dir_all(dir)
+                .map_err(|e| EnvError::World(format!("{}: {e}", dir.display())))?;
+            let path = dir.join(format!("episode-{k}.json"));
+            rec.finish(Some(result.ret))
+                .save(&path)
+                .map_err(|e| EnvError::World(e.to_string()))?;
+            result.recording = Some(path);
+        }
+        info!(
+            "episode {k}: return {:.3}, tracking {:.2}°, {} steps{}",
+            result.ret,
+            result.tracking_deg,
+            result.steps,
+            if result.fallen { ", fell" } else { "" }
+        );
+        results.push(result);
+    }
+    Ok(Report { episodes: results })
+}
+
+/// One episode from frame 0.
+pub fn run_episode(driver: &Driver<'_>, env: &mut Env) -> Result<EpisodeResult, EnvError> {
+    let mut obs = env.reset_at(0)?;
+    let reference = env.reference().clone();
+    let mut motion = Clip {
+        format: spark_motions::clip::FORMAT.into(),
+        version: spark_motions::clip::VERSION,
+        name: format!("{} (robot)", reference.name),
+        source: Some("spark-agent eval".into()),
+        robot_type: reference.model.robot_type,
+        looping: false,
+        dt: reference.dt,
+        joints: reference.joint_names(),
+        frames: Vec::new(),
+    };
+    let zero = vec![0.0f32; env.action_len()];
+    let (mut ret, mut tracking, mut steps) = (0.0, 0.0, 0);
+    loop {
+        let action = match driver {
+            Driver::Policy(model) => model.act_deterministic(&obs),
+            Driver::Baseline => zero.clone(),
+        };
+        let step = env.step(&action)?;
+        ret += step.reward;
+        tracking += step.info.parts.tracking_error_deg;
+        steps += 1;
+        if let Some(s) = env.sensed() {
+            motion.frames.push(Frame {
+                angles_deg: s.angles.iter().map(|a| a.to_degrees()).collect(),
+                torso: Some(TorsoPose::from_iso(&s.torso)),
+                contacts: None,
+                effectors: None,
+                targets: None,
+            });
+        }
+        if step.done {
+            return Ok(EpisodeResult {
+                ret,
+                tracking_deg: tracking / steps as f64,
+                fallen: step.info.fallen,
+                steps,
+                recording: None,
+                motion,
+            });
+        }
+        obs = step.observation;
+    }
+}

@@ -1,0 +1,185 @@
+//! A scripted game through the real binary: kick-off, a goal from a ball the trainer puts in
+//! the goal, the score and play mode in GS and on the monitor, the next kick-off to the team
+//! that conceded, and the set pieces at their spots (kick-in at the crossing point, corner,
+//! goal kick).
+
+mod game_support;
+
+use game_support::{Monitor, game_time, gs, join, mode, step, steps};
+use spark_e2e::{Server, mypos};
+use spark_protocol::PlayMode;
+use spark_protocol::agent::Side;
+
+const BALL_R: f64 = 0.042;
+
+fn close(a: [f64; 3], b: [f64; 3], tol: f64) -> bool {
+    a.iter().zip(&b).all(|(x, y)| (x - y).abs() <= tol)
+}
+
+#[test]
+fn scripted_game() {
+    let server = Server::start(&["--train", "--ground-truth"]);
+    let mut monitor = Monitor::watch(server.monitor());
+    let mut agents = Vec::new();
+    let home = join(&server, &mut agents, "rsg/agent/nao/nao.rsg", 1, "Home");
+    let away = join(&server, &mut agents, "rsg/agent/nao/nao.rsg", 1, "Away");
+    // The first GS after init announces team and number, once.
+    let team = |p: &spark_protocol::agent::Perception| gs(p).team.zip(gs(p).unum);
+    assert_eq!(team(&home), Some((Side::Left, 1)));
+    assert_eq!(team(&away), Some((Side::Right, 1)));
+    let p = steps(&mut agents, 5);
+    assert!(p.iter().all(|p| gs(p).team.is_none()), "team sent once");
+    assert_eq!(mode(&p[0]), PlayMode::BeforeKickOff);
+    assert_eq!(game_time(&p[0]), 0.0);
+    assert_eq!(
+        (gs(&p[0]).score_left, gs(&p[0]).score_right),
+        (Some(0), Some(0))
+    );
+
+    // Beam in BeforeKickOff, in each team's own frame: Home to (-3, 0), Away to its (-3, 0),
+    // which is world (3, 0).
+    let beams = ["(beam -3 0 0)".to_string(), "(beam -3 0 0)".to_string()];
+    step(&mut agents, &beams);
+    let p = steps(&mut agents, 2);
+    let (h, a) = (mypos(&p[0]).unwrap(), mypos(&p[1]).unwrap());
+    assert!(
+        (h[0] + 3.0).abs() < 0.05 && h[1].abs() < 0.05,
+        "home beamed: {h:?}"
+    );
+    assert!(
+        (a[0] - 3.0).abs() < 0.05 && a[1].abs() < 0.05,
+        "away beamed: {a:?}"
+    );
+
+    // Kick-off for the right team; the clock runs. The ball dropped on Home's head is the
+    // first touch: play on.
+    monitor.command("(kickOff Right)");
+    let p = steps(&mut agents, 5);
+    assert_eq!(mode(&p[0]), PlayMode::KickOffRight);
+    assert!(game_time(&p[0]) > 0.0);
+    let t0 = game_time(&p[0]);
+    monitor.command(&format!("(ball (pos {} {} 0.9) (vel 0 0 0))", h[0], h[1]));
+    let mut seen_play_on = false;
+    for _ in 0..40 {
+        let p = step(&mut agents, &[]);
+        seen_play_on |= mode(&p[0]) == PlayMode::PlayOn;
+    }
+    assert!(seen_play_on, "a touch in KickOff_Right starts play");
+
+    // Beam is refused in play.
+    step(&mut agents, &["(beam -8 4 0)".to_string()]);
+    let p = steps(&mut agents, 2);
+    let h2 = mypos(&p[0]).unwrap();
+    assert!((h2[0] + 8.0).abs() > 1.0, "no beam in PlayOn: {h2:?}");
+
+    // The trainer puts the ball in the left goal: a goal for the right team.
+    monitor.command("(ball (pos -15.3 0 0.3) (vel 0 0 0))");
+    let p = steps(&mut agents, 2);
+    for q in &p {
+        assert_eq!(mode(q), PlayMode::GoalRight);
+        assert_eq!((gs(q).score_left, gs(q).score_right), (Some(0), Some(1)));
+        assert!(game_time(q) > t0);
+    }
+    let (_, pm, sl, sr) = monitor.at_time(game_time(&p[0]));
+    assert_eq!(
+        (pm, sl, sr),
+        (Some(PlayMode::GoalRight.code().into()), Some(0), Some(1))
+    );
+    // Beam is allowed after a goal.
+    step(&mut agents, &["(beam -4 1 0)".to_string()]);
+    let p = steps(&mut agents, 2);
+    let h3 = mypos(&p[0]).unwrap();
+    assert!(
+        (h3[0] + 4.0).abs() < 0.05 && (h3[1] - 1.0).abs() < 0.05,
+        "beam after a goal: {h3:?}"
+    );
+    // After the 3 s pause the team that conceded kicks off, the ball at the centre.
+    let p = steps(&mut agents, 150);
+    assert_eq!(mode(&p[0]), PlayMode::KickOffLeft);
+    assert_eq!(mode(&p[1]), PlayMode::KickOffLeft);
+    let (b, ..) = monitor.at_time(game_time(&p[0]));
+    assert!(
+        close(b.unwrap(), [0.0, 0.0, BALL_R], 0.01),
+        "ball at the centre: {b:?}"
+    );
+
+    // Home touches the ball again (dropped on its head): play on, Home touched last.
+    monitor.command(&format!("(ball (pos {} {} 0.9) (vel 0 0 0))", h3[0], h3[1]));
+    let p = steps(&mut agents, 40);
+    assert_eq!(mode(&p[0]), PlayMode::PlayOn);
+
+    // Over the side line at x = 5: a kick-in for the other team at the crossing point.
+    monitor.command("(ball (pos 5 9.9 0.042) (vel 0 2 0))");
+    let p = steps(&mut agents, 10);
+    assert_eq!(mode(&p[0]), PlayMode::KickInRight);
+    let p = steps(&mut agents, 60);
+    let (b, pm, ..) = monitor.at_time(game_time(&p[0]));
+    assert_eq!(pm, Some(PlayMode::KickInRight.code().into()));
+    let b = b.unwrap();
+    assert!(
+        close(b, [5.0, 10.0 - BALL_R, BALL_R], 0.05),
+        "kick-in spot: {b:?}"
+    );
+
+    // Over the left goal line beside the goal, last touched by the left team (defending
+    // there): a corner for the right team, at SimSpark's corner spot.
+    monitor.command("(playMode PlayOn)");
+    monitor.command("(ball (pos -14.95 6 0.042) (vel -2 0 0))");
+    let p = steps(&mut agents, 10);
+    assert_eq!(mode(&p[0]), PlayMode::CornerKickRight);
+    let p = steps(&mut agents, 60);
+    let (b, ..) = monitor.at_time(game_time(&p[0]));
+    let b = b.unwrap();
+    assert!(
+        close(
+            b,
+            [-(15.0 - BALL_R), (20.0 + 2.1) / 4.0 - BALL_R, BALL_R],
+            0.01
+        ),
+        "corner spot: {b:?}"
+    );
+
+    // Over the right goal line, last touched by the attacking left team: a goal kick for the
+    // right team, 1 m in front of its goal.
+    monitor.command("(playMode PlayOn)");
+    monitor.command("(ball (pos 14.95 -5 0.042) (vel 2 0 0))");
+    let p = steps(&mut agents, 10);
+    assert_eq!(mode(&p[0]), PlayMode::GoalKickRight);
+    let p = steps(&mut agents, 60);
+    let (b, ..) = monitor.at_time(game_time(&p[0]));
+    let b = b.unwrap();
+    assert!(close(b, [14.0, 0.0, BALL_R], 0.01), "goal-kick spot: {b:?}");
+    // Both agents saw the same game throughout.
+    assert_eq!(gs(&p[0]), gs(&p[1]));
+}
+
+#[test]
+fn half_time_and_game_over() {
+    let server = Server::start(&["--train"]);
+    let mut monitor = Monitor::watch(server.monitor());
+    let mut agents = Vec::new();
+    join(&server, &mut agents, "rsg/agent/nao/nao.rsg", 2, "Clock");
+    monitor.command("(kickOff Left)");
+    monitor.command("(time 299.9)");
+    let p = steps(&mut agents, 10);
+    assert_eq!(mode(&p[0]), PlayMode::BeforeKickOff, "half time");
+    assert_eq!(game_time(&p[0]), 300.0, "the clock stops at half time");
+    monitor.command("(kickOff None)");
+    let p = steps(&mut agents, 2);
+    assert_eq!(
+        mode(&p[0]),
+        PlayMode::KickOffRight,
+        "the right team starts the second half"
+    );
+    monitor.command("(score (left 2) (right 3))");
+    monitor.command("(time 599.95)");
+    let p = steps(&mut agents, 10);
+    assert_eq!(mode(&p[0]), PlayMode::GameOver);
+    assert_eq!(game_time(&p[0]), 600.0);
+    assert_eq!(
+        (gs(&p[0]).score_left, gs(&p[0]).score_right),
+        (Some(2), Some(3))
+    );
+    let (_, _, sl, sr) = monitor.at_time(600.0);
+    assert_eq!((sl, sr), (Some(2), Some(3)));
+}

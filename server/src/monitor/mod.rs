@@ -171,26 +171,37 @@ impl Feed {
         if let (Some(cycle), Some(r)) = (record, self.recorder.as_mut()) {
             r.record(&frame, cycle);
         }
+        // Every monitor that needs a full state gets the same bytes, formatted once.
+        let mut full: Option<Bytes> = None;
         for (id, m) in monitors {
-            let pending = m.stream.next(&frame);
-            self.buffer.clear();
-            pending.message.write(&mut self.buffer);
-            let full = pending.message.is_full();
-            if full {
-                self.stats.full_bytes = self.buffer.len();
+            let (bytes, pending) = if m.stream.wants_full(&frame) {
+                let bytes = full.get_or_insert_with(|| {
+                    self.buffer.clear();
+                    MonitorStream::full_message(&frame).write(&mut self.buffer);
+                    self.stats.full_bytes = self.buffer.len();
+                    Bytes::copy_from_slice(self.buffer.as_bytes())
+                });
+                (bytes.clone(), None)
             } else {
+                let pending = m.stream.next(&frame);
+                self.buffer.clear();
+                pending.message.write(&mut self.buffer);
                 self.stats.partial_bytes = self.buffer.len();
-            }
-            match m
-                .outbox
-                .offer(Bytes::copy_from_slice(self.buffer.as_bytes()))
-            {
+                (
+                    Bytes::copy_from_slice(self.buffer.as_bytes()),
+                    Some(pending),
+                )
+            };
+            match m.outbox.offer(bytes) {
                 Delivery::Queued => {
                     if m.dropping {
                         debug!("monitor {id}: send queue drains again");
                     }
                     m.dropping = false;
-                    m.stream.delivered(pending);
+                    match pending {
+                        Some(p) => m.stream.delivered(p),
+                        None => m.stream.full_delivered(&frame),
+                    }
                 }
                 Delivery::Dropped => {
                     if !m.dropping {

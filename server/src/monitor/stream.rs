@@ -63,14 +63,37 @@ impl MonitorStream {
         self.want_full = true;
     }
 
-    /// The message for this update: a full state if the monitor has none of the current
-    /// structure or asked for one, else a partial update against what it was last sent.
-    /// Nothing changes until [`MonitorStream::delivered`], so a dropped message leaves the
-    /// deltas right for the next one.
+    /// Whether this update must be a full state for this monitor: it has none of the
+    /// current structure, or asked for one.
+    pub fn wants_full(&self, frame: &Frame<'_>) -> bool {
+        self.want_full || self.game.is_none() || self.structure != Some(frame.structure)
+    }
+
+    /// The full state of `frame`: the same for every monitor, so one update formats it once.
+    pub fn full_message(frame: &Frame<'_>) -> MonitorMessage {
+        MonitorMessage {
+            game_state: frame.game.full_items(),
+            scene: Scene::Full(frame.scene.to_vec()),
+        }
+    }
+
+    /// The monitor got the full state of `frame` (see [`MonitorStream::full_message`]).
+    pub fn full_delivered(&mut self, frame: &Frame<'_>) {
+        let mut sent = Vec::new();
+        collect_transforms(frame.scene, &mut sent);
+        self.want_full = false;
+        self.structure = Some(frame.structure);
+        self.sent = sent;
+        self.game = Some(frame.game.clone());
+    }
+
+    /// The message for this update: a full state if [`MonitorStream::wants_full`], else a
+    /// partial update against what the monitor was last sent. Nothing changes until
+    /// [`MonitorStream::delivered`], so a dropped message leaves the deltas right for the
+    /// next one.
     pub fn next(&self, frame: &Frame<'_>) -> Pending {
-        let last_game = self.game.as_ref();
-        match last_game {
-            Some(last) if !self.want_full && self.structure == Some(frame.structure) => {
+        match self.game.as_ref() {
+            Some(last) if !self.wants_full(frame) => {
                 let mut sent = Vec::with_capacity(self.sent.len());
                 let mut cursor = 0;
                 let scene = partial_level(frame.scene, &self.sent, &mut cursor, &mut sent);
@@ -88,10 +111,7 @@ impl MonitorStream {
                 let mut sent = Vec::new();
                 collect_transforms(frame.scene, &mut sent);
                 Pending {
-                    message: MonitorMessage {
-                        game_state: frame.game.full_items(),
-                        scene: Scene::Full(frame.scene.to_vec()),
-                    },
+                    message: Self::full_message(frame),
                     structure: frame.structure,
                     sent,
                     game: frame.game.clone(),
@@ -270,6 +290,33 @@ mod tests {
             .message
             .is_full()
         );
+    }
+
+    #[test]
+    fn a_shared_full_state_leaves_each_monitor_where_its_own_would() {
+        let g = game(0.0);
+        let s = scene(1.0);
+        let frame = Frame {
+            structure: 1,
+            game: &g,
+            scene: &s,
+        };
+        let (mut own, mut shared) = (MonitorStream::new(), MonitorStream::new());
+        assert!(own.wants_full(&frame) && shared.wants_full(&frame));
+        let p = own.next(&frame);
+        assert_eq!(p.message, MonitorStream::full_message(&frame));
+        own.delivered(p);
+        shared.full_delivered(&frame);
+        assert!(!shared.wants_full(&frame));
+        let s2 = scene(1.5);
+        let next = Frame {
+            structure: 1,
+            game: &g,
+            scene: &s2,
+        };
+        assert_eq!(own.next(&next).message, shared.next(&next).message);
+        shared.request_full();
+        assert!(shared.wants_full(&next));
     }
 
     #[test]

@@ -204,19 +204,23 @@ fn monitor_event(conn: &mut Conn, frame: &[u8], trainer_on: bool) -> Option<Even
     };
     let parsed = trainer::parse_commands(text);
     let mut commands = valid_commands(conn, frame, parsed, "trainer command")?;
-    if !trainer_on {
-        commands.retain(|c| {
-            let allowed = monitor_request(c);
-            if !allowed {
-                conn.warn(format_args!(
-                    "trainer commands are off (--no-trainer): {c} refused"
-                ));
-            }
-            allowed
-        });
-        if commands.is_empty() {
-            return None;
+    // Unknown commands are ignored (as SimSpark does) here, so they never reach the
+    // simulation; with --no-trainer only a monitor's own requests pass.
+    commands.retain(|c| {
+        if matches!(c, TrainerCommand::Unknown(_)) {
+            conn.warn(format_args!("unknown trainer command {c} ignored"));
+            false
+        } else if !trainer_on && !monitor_request(c) {
+            conn.warn(format_args!(
+                "trainer commands are off (--no-trainer): {c} refused"
+            ));
+            false
+        } else {
+            true
         }
+    });
+    if commands.is_empty() {
+        return None;
     }
     Some(Event::Trainer {
         client: conn.id,

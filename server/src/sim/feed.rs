@@ -53,11 +53,16 @@ impl Sim {
     }
 
     /// Sends the monitors their update (all of them, or only `only`, a monitor that just
-    /// connected and gets its full state at once).
+    /// connected). A new monitor gets its full state at once only while the loop idles (no
+    /// robots, no real time: no update may come for a while); otherwise the next regular
+    /// update, at most two cycles away, brings it, so monitors connecting in a flood cost
+    /// one full state per update, not one each.
     pub(super) fn update_monitors(&mut self, only: Option<ClientId>) {
-        if !self.monitors.is_empty() {
-            self.send_scene(only, true, None);
+        let cycling = self.cfg.real_time || self.has_robots();
+        if self.monitors.is_empty() || only.is_some() && cycling {
+            return;
         }
+        self.send_scene(only, true, None);
     }
 
     fn send_scene(&mut self, only: Option<ClientId>, to_monitors: bool, record: Option<u64>) {

@@ -8,6 +8,7 @@
 //! a world point in it: top view `px = ox + s·x, py = oy − s·y`, side view `px = ox + s·x,
 //! py = oz − s·z`.
 
+mod closeup;
 mod font;
 pub mod scene;
 
@@ -75,16 +76,19 @@ pub struct Layout {
     caption: (i32, i32),
     /// Side view band, pixel rows.
     side: (i32, i32),
+    /// Close-ups: first pixel row, panel size, panels (pairs) per row.
+    closeups: (i32, i32, usize),
 }
 
 /// Metres of apron drawn around the field, and the side view's height range.
 const APRON: f64 = 1.0;
 const SIDE_Z: (f64, f64) = (-0.1, 1.2);
-const MARGIN: f64 = 20.0;
+pub(crate) const MARGIN: f64 = 20.0;
 
 impl Layout {
-    /// The layout for a field of `length` × `width` in a picture `pixels` wide.
-    pub fn new(length: f64, width: f64, pixels: u32) -> Layout {
+    /// The layout for a field of `length` × `width` in a picture `pixels` wide, with a
+    /// close-up of each of `robots` robots at the bottom.
+    pub fn new(length: f64, width: f64, pixels: u32, robots: usize) -> Layout {
         let w = f64::from(pixels);
         let scale = (w - 2.0 * MARGIN) / (length + 2.0 * APRON);
         let font = (pixels / 400).max(2) as i32;
@@ -94,7 +98,13 @@ impl Layout {
         let side_top = f64::from(band) + top_h + MARGIN;
         let side_h = scale * (SIDE_Z.1 - SIDE_Z.0);
         let oz = side_top + scale * SIDE_Z.1;
-        let height = (side_top + side_h + MARGIN).ceil() as u32;
+        let closeup_top = side_top + side_h + MARGIN;
+        let panel = (pixels / 10).max(60) as i32;
+        let per_row = ((w - MARGIN) / (2.0 * f64::from(panel) + MARGIN)).max(1.0) as usize;
+        let rows = robots.div_ceil(per_row) as i32;
+        let label = font * 7 + font * 2;
+        let closeups_h = f64::from(rows * (panel + label + MARGIN as i32));
+        let height = (closeup_top + closeups_h + MARGIN).ceil() as u32;
         Layout {
             scale,
             ox: w / 2.0,
@@ -103,6 +113,7 @@ impl Layout {
             size: (pixels, height),
             caption: (font, band),
             side: (side_top as i32, (side_top + side_h) as i32),
+            closeups: (closeup_top as i32, panel, per_row),
         }
     }
 
@@ -140,7 +151,7 @@ pub const BALL: RGBColor = RGBColor(255, 140, 0);
 /// The grass.
 pub const GRASS: RGBColor = RGBColor(30, 120, 40);
 const APRON_GRASS: RGBColor = RGBColor(25, 95, 35);
-const SKY: RGBColor = RGBColor(200, 220, 240);
+pub(crate) const SKY: RGBColor = RGBColor(200, 220, 240);
 const LEFT_GOAL: RGBColor = RGBColor(230, 210, 0);
 const RIGHT_GOAL: RGBColor = RGBColor(90, 180, 255);
 const BACKGROUND: RGBColor = RGBColor(40, 40, 40);
@@ -162,7 +173,12 @@ pub fn run(args: &SnapshotArgs) -> Result<(usize, Layout), SnapshotError> {
     let k = timeline.index_at(args.at);
     let state = timeline.state_at(k)?;
     let view = View::of(&state);
-    let layout = Layout::new(view.field.length, view.field.width, args.width);
+    let layout = Layout::new(
+        view.field.length,
+        view.field.width,
+        args.width,
+        view.robots.len(),
+    );
     let caption = format!(
         "{}   TIME {:.2}   {} {} : {} {}   LOG {:.2} S",
         view.play_mode,
@@ -184,7 +200,7 @@ fn or_dash(s: &str) -> &str {
     if s.is_empty() { "-" } else { s }
 }
 
-fn team_colour(team: Team) -> RGBColor {
+pub(crate) fn team_colour(team: Team) -> RGBColor {
     match team {
         Team::Left => LEFT,
         Team::Right => RIGHT,
@@ -221,8 +237,9 @@ fn hull(mut pts: Vec<(i32, i32)>) -> Vec<(i32, i32)> {
     out
 }
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
-type DrawError<'a> = DrawingAreaErrorKind<<BitMapBackend<'a> as DrawingBackend>::ErrorType>;
+pub(crate) type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+pub(crate) type DrawError<'a> =
+    DrawingAreaErrorKind<<BitMapBackend<'a> as DrawingBackend>::ErrorType>;
 
 fn draw(path: &Path, view: &View, l: &Layout, caption: &str) -> Result<(), String> {
     let area = BitMapBackend::new(path, l.size).into_drawing_area();
@@ -324,11 +341,20 @@ fn paint<'a>(area: &Area<'a>, view: &View, l: &Layout, caption: &str) -> Result<
         area.draw(&Circle::new(l.top(b[0], b[1]), r, BALL.filled()))?;
         area.draw(&Circle::new(l.side(b[0], b[2]), r, BALL.filled()))?;
     }
+    let (top_row, panel, per_row) = l.closeups;
+    for (i, r) in view.robots.iter().enumerate() {
+        let row = (i / per_row) as i32;
+        let col = (i % per_row) as i32;
+        let label_h = font * 9;
+        let x = MARGIN as i32 + col * (2 * panel + MARGIN as i32);
+        let y = top_row + row * (panel + label_h + MARGIN as i32);
+        closeup::draw(area, r, (x, y), panel, font)?;
+    }
     Ok(())
 }
 
 /// One part: the hull of its projected corners, filled, with a dark edge.
-fn part<'a>(
+pub(crate) fn part<'a>(
     area: &Area<'a>,
     corners: impl Iterator<Item = (i32, i32)>,
     colour: RGBColor,
@@ -351,7 +377,7 @@ mod tests {
     fn hull_of_a_box_and_layout_maps_linearly() {
         let h = hull(vec![(0, 0), (4, 0), (4, 4), (0, 4), (2, 2), (0, 0)]);
         assert_eq!(h.len(), 4);
-        let l = Layout::new(30.0, 20.0, 1000);
+        let l = Layout::new(30.0, 20.0, 1000, 3);
         let (x0, y0) = l.top(0.0, 0.0);
         let (x1, y1) = l.top(10.0, 5.0);
         assert!(x1 > x0 && y1 < y0);

@@ -340,7 +340,7 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
         reference,
         settings.env_config(None),
         &world,
-        a.episodes.min(2).max(1),
+        a.episodes.clamp(1, 2),
         None,
     )?;
     print_report("open-loop baseline", &baseline);

@@ -9,6 +9,9 @@ use plotters::prelude::*;
 
 use super::stats::Row;
 
+/// One line of a panel: its colour and points.
+type Series = (RGBColor, Vec<(f64, f64)>);
+
 /// Why the curve could not be drawn.
 #[derive(Debug, thiserror::Error)]
 #[error("cannot draw {path}: {reason}")]
@@ -29,11 +32,11 @@ pub fn learning_curve(path: &Path, title: &str, rows: &[Row]) -> Result<(), Plot
     let max_steps = rows.iter().map(|r| r.steps).max().unwrap_or(1).max(1) as f64;
     let panel = |area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
                  _caption: String,
-                 series: &[(&str, RGBColor, Vec<(f64, f64)>)]|
+                 series: &[Series]|
      -> Result<(), PlotError> {
         let (lo, hi) = series
             .iter()
-            .flat_map(|(_, _, pts)| pts.iter().map(|p| p.1))
+            .flat_map(|(_, pts)| pts.iter().map(|p| p.1))
             .fold((f64::MAX, f64::MIN), |(lo, hi), v| (lo.min(v), hi.max(v)));
         let (lo, hi) = if lo > hi { (0.0, 1.0) } else { (lo, hi) };
         let pad = ((hi - lo) * 0.05).max(1e-3);
@@ -49,7 +52,7 @@ pub fn learning_curve(path: &Path, title: &str, rows: &[Row]) -> Result<(), Plot
             .disable_y_axis()
             .draw()
             .map_err(|e| err(&e))?;
-        for (_, color, pts) in series {
+        for (color, pts) in series {
             chart
                 .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(2)))
                 .map_err(|e| err(&e))?;
@@ -65,18 +68,14 @@ pub fn learning_curve(path: &Path, title: &str, rows: &[Row]) -> Result<(), Plot
     panel(
         &top,
         format!("{title}: mean episode return (last 20 episodes)"),
-        &[("return", BLUE, pts(|r| r.mean_return))],
+        &[(BLUE, pts(|r| r.mean_return))],
     )?;
     panel(
         &bottom,
         "tracking error (degrees) and falls (% of episodes)".into(),
         &[
-            ("tracking error, deg", RED, pts(|r| r.tracking_deg)),
-            (
-                "falls, %",
-                RGBColor(0, 140, 0),
-                pts(|r| 100.0 * r.fall_rate),
-            ),
+            (RED, pts(|r| r.tracking_deg)),
+            (RGBColor(0, 140, 0), pts(|r| 100.0 * r.fall_rate)),
         ],
     )?;
     root.present().map_err(|e| err(&e))?;

@@ -6,10 +6,12 @@ mod monitor_support;
 
 use std::time::Duration;
 
-use monitor_support::{Bot, Replay, log_lines, record_game, state_at, temp_path, torsos};
+use monitor_support::{
+    Bot, Replay, log_lines, record_game, record_game_after, state_at, temp_path, torsos,
+};
 use spark_e2e::{Client, Server};
 use spark_protocol::monitor::log::LogWriter;
-use spark_protocol::monitor::{MonitorMessage, SceneState};
+use spark_protocol::monitor::{GameStateItem, MonitorMessage, SceneState};
 use spark_protocol::trainer::Team;
 
 /// Left 1's stops during the recorded game, one every 50 cycles.
@@ -170,6 +172,44 @@ fn seek_and_step_land_on_the_right_line() {
     assert_eq!(shown(&seek).scene, state_at(&lines, 2).scene);
     let rest = read(&mut m, lines.len() - 3);
     assert_eq!(rest.as_slice(), &lines[3..], "playing on from line 3");
+}
+
+#[test]
+fn seek_by_game_time_lands_on_the_first_line_at_that_time() {
+    let path = temp_path("game_time.log");
+    record_game_after(&path, "(playMode PlayOn)", &MOVES[..3], 300);
+    let lines = log_lines(&path);
+    let times: Vec<f64> = lines
+        .iter()
+        .map(|l| {
+            let m = MonitorMessage::parse_bytes(l).unwrap();
+            m.game_state
+                .iter()
+                .find_map(|i| match i {
+                    GameStateItem::Time(t) => Some(*t),
+                    _ => None,
+                })
+                .expect("every line has the game time")
+        })
+        .collect();
+    let last = *times.last().unwrap();
+    assert!(last > 4.0, "game time runs in PlayOn: {times:?}");
+    let replay = Replay::start(&path, &["--paused"]);
+    let mut m = replay.monitor();
+    m.recv_raw().unwrap();
+    for target in [last / 3.0, last / 2.0, last] {
+        let k = times.iter().position(|&t| t >= target - 1e-9).unwrap();
+        m.send(&format!("(seekTime {target})"));
+        let msg = MonitorMessage::parse_bytes(&m.recv_raw().unwrap()).unwrap();
+        let mut s = SceneState::new();
+        s.update(msg).unwrap();
+        assert_eq!(s.game.time, Some(times[k]), "seekTime {target}: line {k}");
+        assert_eq!(s.scene, state_at(&lines, k).scene, "seekTime {target}");
+        assert!(
+            k == 0 || times[k - 1] < target,
+            "the first line at that time"
+        );
+    }
 }
 
 #[test]

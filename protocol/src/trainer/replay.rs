@@ -9,6 +9,7 @@
 //! | `(speed X)` | play X times real speed (X > 0) |
 //! | `(step)`, `(step N)` | move N lines (default 1; negative goes back) and pause |
 //! | `(seek T)` | jump to log time T s (the line at T / step), keep playing or pausing |
+//! | `(seekTime T)` | jump to the first line whose game time has reached T s |
 //! | `(reqfullstate)` | resend the current moment as a full state |
 //! | `(killsim)` | stop the replay server |
 //! | `(init)`, `(getAck)` | ignored, as the live server does |
@@ -42,6 +43,8 @@ pub enum ReplayCommand {
     Step(i64),
     /// `(seek T)`: log time in seconds, T ≥ 0.
     Seek(f64),
+    /// `(seekTime T)`: game time in seconds, T ≥ 0.
+    SeekGameTime(f64),
     /// `(reqfullstate)`.
     RequestFullState,
     /// `(killsim)`.
@@ -60,6 +63,7 @@ impl fmt::Display for ReplayCommand {
             ReplayCommand::Speed(x) => write!(f, "(speed {x})"),
             ReplayCommand::Step(n) => write!(f, "(step {n})"),
             ReplayCommand::Seek(t) => write!(f, "(seek {t})"),
+            ReplayCommand::SeekGameTime(t) => write!(f, "(seekTime {t})"),
             ReplayCommand::RequestFullState => f.write_str("(reqfullstate)"),
             ReplayCommand::KillSim => f.write_str("(killsim)"),
             ReplayCommand::Ignored => f.write_str("(init)"),
@@ -98,14 +102,8 @@ fn command(e: Expr<'_, '_>) -> Result<ReplayCommand, ParseError> {
             }
             ReplayCommand::Speed(x)
         }
-        "seek" => {
-            let v = decode::single(e, "seek time")?;
-            let t = number(v, "seek time (a finite number)")?;
-            if t < 0.0 {
-                return Err(out_of_range(v, "seek time"));
-            }
-            ReplayCommand::Seek(t)
-        }
+        "seek" => ReplayCommand::Seek(time(e)?),
+        "seekTime" => ReplayCommand::SeekGameTime(time(e)?),
         "step" => {
             let mut args = e.args();
             match args.next() {
@@ -122,6 +120,15 @@ fn command(e: Expr<'_, '_>) -> Result<ReplayCommand, ParseError> {
         }
         _ => ReplayCommand::Unknown(e.to_sexp()),
     })
+}
+
+fn time(e: Expr<'_, '_>) -> Result<f64, ParseError> {
+    let v = decode::single(e, "seek time")?;
+    let t = number(v, "seek time (a finite number)")?;
+    if t < 0.0 {
+        return Err(out_of_range(v, "seek time"));
+    }
+    Ok(t)
 }
 
 fn bare(e: Expr<'_, '_>, c: ReplayCommand) -> Result<ReplayCommand, ParseError> {
@@ -147,6 +154,11 @@ mod tests {
         assert_eq!(one("(step)").unwrap(), ReplayCommand::Step(1));
         assert_eq!(one("(step -3)").unwrap(), ReplayCommand::Step(-3));
         assert_eq!(one("(seek 12.4)").unwrap(), ReplayCommand::Seek(12.4));
+        assert_eq!(
+            one("(seekTime 3)").unwrap(),
+            ReplayCommand::SeekGameTime(3.0)
+        );
+        assert!(one("(seekTime -3)").is_err());
         assert_eq!(
             one("(reqfullstate)").unwrap(),
             ReplayCommand::RequestFullState

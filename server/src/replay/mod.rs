@@ -77,6 +77,8 @@ pub struct Playback {
     pub paused: bool,
     /// Largest frame accepted from a monitor.
     pub max_frame_len: usize,
+    /// `(killsim)` accepted (`--no-trainer` refuses it).
+    pub trainer: bool,
 }
 
 /// The startup line (tests and scripts wait for it).
@@ -116,6 +118,7 @@ pub fn run(args: &ReplayArgs, flags: &Flags) -> Result<(), ReplayError> {
         speed: args.speed,
         paused: args.paused,
         max_frame_len: config.max_frame_len,
+        trainer: config.trainer,
     };
     let stop = Arc::new(Notify::new());
     runtime.block_on(async {

@@ -42,6 +42,8 @@ struct Player {
     speed: f64,
     next: Instant,
     warnings: u32,
+    /// `(killsim)` accepted (not with `--no-trainer`).
+    trainer: bool,
     out: OwnedWriteHalf,
 }
 
@@ -124,7 +126,21 @@ impl Player {
                 self.jump(k).await?;
                 self.next = Instant::now() + self.interval();
             }
+            ReplayCommand::SeekGameTime(t) => {
+                let k = self.timeline.index_at_game_time(t);
+                debug!(
+                    "replay monitor {}: seek to game time {t} s, line {k}",
+                    self.client.id
+                );
+                self.jump(k).await?;
+                self.next = Instant::now() + self.interval();
+            }
             ReplayCommand::RequestFullState => self.jump(self.at).await?,
+            ReplayCommand::KillSim if !self.trainer => {
+                self.warn(format_args!(
+                    "trainer commands are off (--no-trainer): (killsim) refused"
+                ));
+            }
             ReplayCommand::KillSim => {
                 info!("replay monitor {}: killsim", self.client.id);
                 stop.notify_one();
@@ -217,6 +233,7 @@ pub(super) async fn serve(
         speed: playback.speed,
         next: Instant::now(),
         warnings: 0,
+        trainer: playback.trainer,
         out: wr,
     };
     p.next = Instant::now() + p.interval();

@@ -38,6 +38,8 @@ struct Line {
     text: Bytes,
     full: bool,
     number: usize,
+    /// The `(time T)` of its game state, if it has one.
+    game_time: Option<f64>,
 }
 
 /// A loaded log.
@@ -58,6 +60,19 @@ fn is_full(line: &[u8]) -> Option<bool> {
         (None, Some(_)) => Some(false),
         (None, None) => None,
     }
+}
+
+/// The game time of a line: the `(time T)` predicate of its game-state list (the first list
+/// of the line; scene nodes never hold a `(time` list).
+fn game_time(line: &[u8]) -> Option<f64> {
+    let at = find(line, b"(time ")? + b"(time ".len();
+    let end = at + line[at..].iter().position(|&b| b == b')')?;
+    std::str::from_utf8(&line[at..end])
+        .ok()?
+        .trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|t| t.is_finite())
 }
 
 fn find(hay: &[u8], needle: &[u8]) -> Option<usize> {
@@ -101,7 +116,15 @@ impl Timeline {
                 continue;
             }
             match is_full(&text) {
-                Some(full) if full || !lines.is_empty() => lines.push(Line { text, full, number }),
+                Some(full) if full || !lines.is_empty() => {
+                    let game_time = game_time(&text);
+                    lines.push(Line {
+                        text,
+                        full,
+                        number,
+                        game_time,
+                    });
+                }
                 Some(_) => skipped += 1,
                 None => {
                     warn!("game log line {number}: not a monitor message, skipped");
@@ -143,6 +166,21 @@ impl Timeline {
         } else {
             0
         }
+    }
+
+    /// The first line whose game time (`(time T)`) has reached `t`, or the last line if
+    /// none has. Game time stands still in BeforeKickOff and some pauses, so several lines
+    /// share a time; this is the first of them.
+    pub fn index_at_game_time(&self, t: f64) -> usize {
+        self.lines
+            .iter()
+            .position(|l| l.game_time.is_some_and(|g| g + 1e-9 >= t))
+            .unwrap_or(self.lines.len().saturating_sub(1))
+    }
+
+    /// Game time of line `k`, if the line has one.
+    pub fn game_time_of(&self, k: usize) -> Option<f64> {
+        self.lines.get(k).and_then(|l| l.game_time)
     }
 
     /// Line `k` as recorded, without its newline.
@@ -218,6 +256,7 @@ mod tests {
         assert_eq!(t.index_at(0.2), 1);
         assert_eq!(t.index_at(0.39), 1);
         assert_eq!(t.index_at(100.0), 2);
+        assert_eq!(t.game_time_of(1), Some(0.0));
         assert_eq!(t.full_at(0).unwrap().as_ref(), FULL.as_bytes());
         let seek = t.full_at(2).unwrap();
         let m = MonitorMessage::parse_bytes(&seek).unwrap();
@@ -225,6 +264,29 @@ mod tests {
         let mut s = SceneState::new();
         s.update(m).unwrap();
         assert_eq!(s.scene.unwrap()[0].transform().unwrap().0[12], 2.0);
+    }
+
+    #[test]
+    fn seeking_by_game_time() {
+        let lines: Vec<String> = [0.0, 0.0, 1.5, 1.7, 1.9]
+            .iter()
+            .enumerate()
+            .map(|(i, t)| {
+                if i == 0 {
+                    FULL.to_owned()
+                } else {
+                    format!("((time {t}))(RDS 0 1)((nd))")
+                }
+            })
+            .collect();
+        let t = Timeline::from_bytes(Bytes::from(lines.join("\n")), 0.2);
+        assert_eq!(t.index_at_game_time(0.0), 0);
+        assert_eq!(t.index_at_game_time(1.0), 2);
+        assert_eq!(t.index_at_game_time(1.7), 3);
+        assert_eq!(t.index_at_game_time(99.0), 4);
+        assert_eq!(game_time(b"((time 12.5)(half 1))(RDS 0 1)()"), Some(12.5));
+        assert_eq!(game_time(b"((time nan))(RDS 0 1)()"), None);
+        assert_eq!(game_time(b"((time 1"), None);
     }
 
     #[test]

@@ -29,6 +29,9 @@ pub struct SnapshotArgs {
     /// Log time in seconds (line T / step).
     #[arg(long, default_value_t = 0.0, value_name = "SECONDS")]
     pub at: f64,
+    /// Game time instead: the first line whose `(time T)` has reached it.
+    #[arg(long, value_name = "SECONDS", conflicts_with = "at")]
+    pub game_time: Option<f64>,
     /// The PNG to write.
     #[arg(long, value_name = "PNG")]
     pub out: PathBuf,
@@ -160,8 +163,11 @@ const OTHER: RGBColor = RGBColor(150, 150, 150);
 /// Draws the log's moment at `args.at` into `args.out`; returns the line drawn and the
 /// layout.
 pub fn run(args: &SnapshotArgs) -> Result<(usize, Layout), SnapshotError> {
-    if !(args.at.is_finite() && args.at >= 0.0) {
-        return Err(SnapshotError::Invalid("--at: must be a time >= 0"));
+    let time_ok = |t: f64| t.is_finite() && t >= 0.0;
+    if !time_ok(args.at) || !args.game_time.is_none_or(time_ok) {
+        return Err(SnapshotError::Invalid(
+            "--at/--game-time: must be a time >= 0",
+        ));
     }
     if !(args.step.is_finite() && args.step > 0.0) {
         return Err(SnapshotError::Invalid("--step: must be positive"));
@@ -170,7 +176,10 @@ pub fn run(args: &SnapshotArgs) -> Result<(usize, Layout), SnapshotError> {
         return Err(SnapshotError::Invalid("--width: must be 200 to 20000"));
     }
     let timeline = Timeline::load(&args.file, args.step)?;
-    let k = timeline.index_at(args.at);
+    let k = match args.game_time {
+        Some(t) => timeline.index_at_game_time(t),
+        None => timeline.index_at(args.at),
+    };
     let state = timeline.state_at(k)?;
     let view = View::of(&state);
     let layout = Layout::new(

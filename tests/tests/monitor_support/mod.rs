@@ -95,6 +95,16 @@ pub fn temp_path(name: &str) -> PathBuf {
 /// 50 cycles; then the server is stopped with `(killsim)` after `cycles` cycles.
 /// Returns the robots' last ground truth, left then right.
 pub fn record_game(path: &Path, left_moves: &[(f64, f64)], cycles: u64) -> [[f64; 3]; 2] {
+    record_game_after(path, "", left_moves, cycles)
+}
+
+/// [`record_game`], the trainer sending `first` once both robots are registered.
+pub fn record_game_after(
+    path: &Path,
+    first: &str,
+    left_moves: &[(f64, f64)],
+    cycles: u64,
+) -> [[f64; 3]; 2] {
     let mut server = Server::start(&[
         "--sync",
         "--no-real-time",
@@ -108,7 +118,9 @@ pub fn record_game(path: &Path, left_moves: &[(f64, f64)], cycles: u64) -> [[f64
     // After both inits have been applied (a trainer command for an unregistered robot is
     // ignored).
     right.wait_for(5);
-    trainer.send("(agent (team Right) (unum 2) (move 4 -3 0.4 90))");
+    trainer.send(&format!(
+        "{first}(agent (team Right) (unum 2) (move 4 -3 0.4 90))"
+    ));
     let mut at = left.count();
     for (x, y) in left_moves {
         at += 50;

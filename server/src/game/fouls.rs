@@ -69,7 +69,14 @@ fn key(p: &Player) -> (u8, i64) {
 impl Fouls {
     fn record(&mut self, kind: FoulType, p: &Player, at: f64) {
         self.next_index += 1;
-        info!("foul {:?} by {:?} {}", kind, p.side, p.unum);
+        // A held foul is recorded every cycle (as SimSpark does); log it once.
+        let repeat = self
+            .records
+            .last()
+            .is_some_and(|r| (r.kind, r.side, r.unum) == (kind, p.side, p.unum));
+        if !repeat {
+            info!("foul {:?} by {:?} {}", kind, p.side, p.unum);
+        }
         self.records.push(FoulRecord {
             index: self.next_index,
             kind,

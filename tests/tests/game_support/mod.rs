@@ -142,8 +142,15 @@ pub fn join(
     c.stream
         .set_read_timeout(Some(Duration::from_millis(50)))
         .expect("read timeout");
-    while c.recv_raw().is_err() {
-        steps(agents, 1);
+    // A robot is built in the cycle after its scene arrives; the first agent's cycle runs on
+    // its own, later ones need the agents already in to answer.
+    loop {
+        if !agents.is_empty() {
+            steps(agents, 1);
+        }
+        if c.recv_raw().is_ok() {
+            break;
+        }
     }
     c.stream
         .set_read_timeout(Some(RECV_TIMEOUT))

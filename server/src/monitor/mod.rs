@@ -168,9 +168,6 @@ impl Feed {
             game,
             scene: &scene,
         };
-        if let (Some(cycle), Some(r)) = (record, self.recorder.as_mut()) {
-            r.record(&frame, cycle);
-        }
         // Every monitor that needs a full state gets the same bytes, formatted once.
         let mut full: Option<Bytes> = None;
         for (id, m) in monitors {
@@ -213,6 +210,10 @@ impl Feed {
                 // The close event removes it.
                 Delivery::Closed => {}
             }
+        }
+        // Last, so the scene can be moved to the log's writer thread rather than copied.
+        if let (Some(cycle), Some(r)) = (record, self.recorder.as_mut()) {
+            r.record(cycle, self.structure, game, scene);
         }
         self.stats.micros = start.elapsed().as_secs_f64() * 1e6;
     }

@@ -60,6 +60,17 @@ impl MonitorClient {
     }
 }
 
+impl MonitorClient {
+    /// This update is not sent: its queue is full.
+    fn skip(&mut self, id: u64) {
+        if !self.dropping {
+            warn!("monitor {id}: send queue full, skipping updates until it drains");
+        }
+        self.dropping = true;
+        self.dropped += 1;
+    }
+}
+
 /// Sizes and cost of the last update, for the log and the benchmarks.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct UpdateStats {
@@ -171,6 +182,11 @@ impl Feed {
         // Every monitor that needs a full state gets the same bytes, formatted once.
         let mut full: Option<Bytes> = None;
         for (id, m) in monitors {
+            // A full queue would drop the message: do not build it.
+            if m.outbox.is_full() {
+                m.skip(*id);
+                continue;
+            }
             let (bytes, pending) = if m.stream.wants_full(&frame) {
                 let bytes = full.get_or_insert_with(|| {
                     self.buffer.clear();
@@ -200,13 +216,7 @@ impl Feed {
                         None => m.stream.full_delivered(&frame),
                     }
                 }
-                Delivery::Dropped => {
-                    if !m.dropping {
-                        warn!("monitor {id}: send queue full, skipping updates until it drains");
-                    }
-                    m.dropping = true;
-                    m.dropped += 1;
-                }
+                Delivery::Dropped => m.skip(*id),
                 // The close event removes it.
                 Delivery::Closed => {}
             }

@@ -139,6 +139,15 @@ impl Outbox {
         delivery
     }
 
+    /// Whether an offer now would be dropped (the queue is at its bound), so a message need
+    /// not be built.
+    pub fn is_full(&self) -> bool {
+        match &self.sink {
+            Sink::Channel(tx) => tx.capacity() == 0,
+            Sink::Socket(q) => q.is_full(),
+        }
+    }
+
     /// Marks one received message as handled.
     pub fn handled(&self) {
         // Saturating: a counter that never goes below zero even if events race a reconnect.

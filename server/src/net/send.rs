@@ -102,6 +102,13 @@ impl SendQueue {
         Delivery::Queued
     }
 
+    /// Whether an offer now would be dropped: the bound is reached (a message being
+    /// formatted for this client would be wasted work).
+    pub fn is_full(&self) -> bool {
+        let state = self.lock();
+        !state.failed && state.queue.len() + state.writing >= self.capacity
+    }
+
     /// The simulation is done with this client: flush what is queued, then close.
     pub fn release(&self) {
         self.lock().released = true;
@@ -200,12 +207,14 @@ mod tests {
         for i in 0..200u32 {
             let mut m = vec![b'x'; LEN];
             m[..4].copy_from_slice(&i.to_be_bytes());
+            let full = q.is_full();
             match q.offer(&m) {
                 Delivery::Queued => accepted.push(i),
-                Delivery::Dropped => {}
+                Delivery::Dropped => assert!(full, "dropped only when full"),
                 Delivery::Closed => panic!("closed"),
             }
         }
+        assert!(q.is_full());
         assert!(accepted.len() < 200, "nothing was dropped");
         q.release();
         drop(q);

@@ -10,7 +10,10 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use spark_motions::clip::{Clip, Frame, TorsoPose};
-use tracing::info;
+use tracing::{info, warn};
+
+/// Times an evaluation episode is tried before the evaluation fails.
+const EPISODE_ATTEMPTS: usize = 3;
 
 use crate::a3c::ActorCritic;
 use crate::env::reference::Reference;
@@ -94,25 +97,37 @@ pub fn evaluate(
     config.random_start = false;
     let mut results = Vec::with_capacity(episodes);
     for k in 0..episodes {
-        let _server;
-        match world {
-            EvalWorld::Spawn(spec) => {
-                let s = ServerProcess::spawn(spec).map_err(|e| EnvError::World(e.to_string()))?;
-                config.agent = s.agent;
-                config.monitor = s.monitor;
-                _server = Some(s);
+        let mut attempt = 0;
+        let (mut result, mut env, _server) = loop {
+            attempt += 1;
+            let server = match world {
+                EvalWorld::Spawn(spec) => {
+                    let s =
+                        ServerProcess::spawn(spec).map_err(|e| EnvError::World(e.to_string()))?;
+                    config.agent = s.agent;
+                    config.monitor = s.monitor;
+                    Some(s)
+                }
+                EvalWorld::External(a) => {
+                    config.agent = a.agent;
+                    config.monitor = a.monitor;
+                    None
+                }
+            };
+            let mut env = Env::new(config.clone(), Arc::clone(&reference), k as u64);
+            if record_dir.is_some() {
+                env.record(Some(Recorder::new(&reference.name)));
             }
-            EvalWorld::External(a) => {
-                config.agent = a.agent;
-                config.monitor = a.monitor;
-                _server = None;
+            match run_episode(driver, &mut env) {
+                Ok(r) => break (r, env, server),
+                // A failed episode is run again from the start (on a fresh server when the
+                // evaluation starts its own), like a training worker heals.
+                Err(e) if attempt < EPISODE_ATTEMPTS => {
+                    warn!("evaluation episode {k} failed ({e}); running it again");
+                }
+                Err(e) => return Err(e),
             }
-        }
-        let mut env = Env::new(config.clone(), Arc::clone(&reference), k as u64);
-        if record_dir.is_some() {
-            env.record(Some(Recorder::new(&reference.name)));
-        }
-        let mut result = run_episode(driver, &mut env)?;
+        };
         if let (Some(dir), Some(rec)) = (record_dir, env.take_recorder()) {
             std::fs::create_dir_all(dir)
                 .map_err(|e| EnvError::World(format!("{}: {e}", dir.display())))?;

@@ -28,6 +28,11 @@ pub struct BenchArgs {
     /// Robot type of every robot (0-4).
     #[arg(long, default_value_t = 0)]
     pub robot_type: u8,
+    /// Also measure each count as a game in play: types 0-4 in turn per team (within
+    /// SimSpark's type limits), numbers 1-11, PlayOn set by the trainer, so the referee, the
+    /// ball and vision of robots with teams all run.
+    #[arg(long)]
+    pub game: bool,
 }
 
 /// Why the bench failed.
@@ -77,7 +82,7 @@ pub fn run(args: &BenchArgs) -> Result<(), BenchError> {
     for &n in &args.agents {
         let n = n.max(1);
         let bare = bare_physics(n, args.cycles, robot_type)?;
-        let s = served(n, args.cycles, robot_type)?;
+        let s = served(n, args.cycles, robot_type, false)?;
         println!(
             "{n:>3} agents: {:>8.0} cycles/s over TCP, server CPU {:>7.1} µs/cycle (user {:.0}, sys {:.0}, {:.1} context switches); bare physics {:>8.0} steps/s, CPU {:.1} µs/step; served/bare {:.0}%, CPU overhead {:.1} µs/cycle",
             s.rate,
@@ -90,6 +95,13 @@ pub fn run(args: &BenchArgs) -> Result<(), BenchError> {
             100.0 * s.rate / bare.rate,
             s.cpu_us - bare.cpu_us
         );
+        if args.game {
+            let g = served(n, args.cycles, robot_type, true)?;
+            println!(
+                "{n:>3} agents, game in play (types 0-4): {:>8.0} cycles/s over TCP, server CPU {:>7.1} µs/cycle (user {:.0}, sys {:.0}, {:.1} context switches)",
+                g.rate, g.cpu_us, g.user_us, g.sys_us, g.switches
+            );
+        }
     }
     Ok(())
 }
@@ -313,18 +325,25 @@ struct Served {
 }
 
 /// Cycles per second and the server's use per cycle with `n` agents over TCP.
-fn served(n: usize, cycles: u64, robot_type: u8) -> Result<Served, BenchError> {
+fn served(n: usize, cycles: u64, robot_type: u8, game: bool) -> Result<Served, BenchError> {
     let (server, addr) = start_server()?;
     let pid = server.child.id();
     let counter = Arc::new(AtomicU64::new(0));
     let stop = Arc::new(AtomicBool::new(false));
-    let eff = Arc::new(effectors(robot_type));
     let mut threads = Vec::new();
     for k in 0..n {
+        // In a game each team's robots take types 0-4 in turn (SimSpark refuses an eighth
+        // robot of one type) and numbers 1-11.
+        let (robot_type, unum) = if game {
+            (((k / 2) % 5) as u8, k / 2 + 1)
+        } else {
+            (robot_type, 0)
+        };
+        let eff = Arc::new(effectors(robot_type));
         let mut stream = TcpStream::connect(addr)?;
         stream.set_nodelay(true)?;
         stream.set_read_timeout(Some(Duration::from_secs(30)))?;
-        let (counter, stop, eff) = (Arc::clone(&counter), Arc::clone(&stop), Arc::clone(&eff));
+        let (counter, stop) = (Arc::clone(&counter), Arc::clone(&stop));
         threads.push(std::thread::spawn(move || -> std::io::Result<()> {
             stream.write_all(&frame(&format!(
                 "(scene rsg/agent/nao/nao_hetero.rsg {robot_type})"
@@ -332,7 +351,9 @@ fn served(n: usize, cycles: u64, robot_type: u8) -> Result<Served, BenchError> {
             let mut buf = Vec::new();
             recv(&mut stream, &mut buf)?;
             let team = if k % 2 == 0 { "BenchL" } else { "BenchR" };
-            stream.write_all(&frame(&format!("(init (unum 0)(teamname {team}))(syn)")))?;
+            stream.write_all(&frame(&format!(
+                "(init (unum {unum})(teamname {team}))(syn)"
+            )))?;
             let mut c = 0u64;
             while !stop.load(Ordering::Relaxed) {
                 recv(&mut stream, &mut buf)?;
@@ -358,6 +379,17 @@ fn served(n: usize, cycles: u64, robot_type: u8) -> Result<Served, BenchError> {
             std::thread::sleep(Duration::from_micros(200));
         }
         Ok(())
+    };
+    // The trainer connection stays open for the run.
+    let _trainer = if game {
+        let monitor = server
+            .monitor
+            .ok_or_else(|| BenchError::Server("no monitor port".into()))?;
+        let mut m = TcpStream::connect(monitor)?;
+        m.write_all(&frame("(playMode PlayOn)"))?;
+        Some(m)
+    } else {
+        None
     };
     let base = counter.load(Ordering::Relaxed);
     wait_for(base + WARMUP)?;

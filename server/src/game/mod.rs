@@ -22,6 +22,8 @@ pub mod rules;
 use nalgebra::Vector3;
 use spark_protocol::PlayMode;
 use spark_protocol::agent::Side;
+use spark_protocol::monitor::Foul;
+use spark_protocol::trainer::Team;
 use tracing::info;
 
 pub use rules::Rules;
@@ -203,6 +205,20 @@ impl Game {
             score_left: self.score[0],
             score_right: self.score[1],
             play_mode: self.mode,
+            pass_wait: self.pass_score_wait(),
+            fouls: self
+                .recent_fouls()
+                .iter()
+                .map(|f| Foul {
+                    index: f.index,
+                    kind: f.kind,
+                    team: match f.side {
+                        Side::Left => Team::Left,
+                        Side::Right => Team::Right,
+                    },
+                    unum: f.unum,
+                })
+                .collect(),
         }
     }
 

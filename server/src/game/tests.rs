@@ -113,3 +113,51 @@ fn ball_over_the_side_line_after_a_touch_is_a_kick_in_for_the_others() {
     assert!((b.y - (10.0 - 0.042)).abs() < 1e-3, "{b:?}");
     assert!((b.x - 4.0).abs() < 0.1, "{b:?}");
 }
+
+#[test]
+fn a_fourth_defender_in_the_own_area_is_moved_out_with_a_foul_record() {
+    let mut world = World::new(WorldConfig::default());
+    let model = nao();
+    let players: Vec<Player> = (0..4)
+        .map(|i| Player {
+            robot: world
+                .spawn_robot(&model, -14.0, -1.5 + i as f64, -90.0)
+                .unwrap(),
+            side: Side::Left,
+            unum: i + 1,
+        })
+        .collect();
+    let mut game = Game::default();
+    game.trainer_play_mode(&mut world, PlayMode::PlayOn);
+    run(&mut game, &mut world, &players, 2);
+    let rules = Rules::default();
+    let inside = players
+        .iter()
+        .filter(|p| {
+            let t = world.torso_pose(p.robot).translation.vector;
+            rules.in_penalty_area(-1.0, t.x, t.y)
+        })
+        .count();
+    assert_eq!(inside, 3);
+    let fouls = game.recent_fouls();
+    assert_eq!(fouls.len(), 1, "{fouls:?}");
+    assert_eq!(
+        fouls[0].kind,
+        spark_protocol::monitor::FoulType::IllegalDefence
+    );
+    assert_ne!(fouls[0].unum, 1, "the goalie is never the one moved");
+    let view = game.view(None, None);
+    assert_eq!(view.fouls.len(), 1);
+}
+
+#[test]
+fn beam_only_before_kick_off_and_after_goals() {
+    let (mut world, _) = two_players();
+    let mut game = Game::default();
+    assert!(game.beam_allowed());
+    game.kick_off(&mut world, Some(Side::Right));
+    assert!(!game.beam_allowed());
+    game.score_goal(Side::Left);
+    assert!(game.beam_allowed());
+    assert_eq!(game.scores(), (1, 0));
+}

@@ -1,8 +1,9 @@
 //! The custom game-state predicates that open every monitor message (§6.1): field
-//! parameters, play modes, time, team names, half, scores and play mode.
+//! parameters, play modes, time, team names, half, scores, play mode, the pass-mode scoring
+//! waits and foul records.
 
 use spark_protocol::PlayMode;
-use spark_protocol::monitor::{FieldParam, GameStateItem};
+use spark_protocol::monitor::{FieldParam, Foul, GameStateItem};
 
 /// The soccer parameters of a full state (§5.1), in [`FieldParam::ALL`] order.
 const FIELD_PARAMS: [(FieldParam, f64); 17] = [
@@ -42,6 +43,26 @@ pub struct GameView {
     pub score_right: i64,
     /// Current play mode.
     pub play_mode: PlayMode,
+    /// Seconds left of the left and right team's pass-mode scoring wait, while active.
+    pub pass_wait: [Option<f64>; 2],
+    /// Foul records of the last second, oldest first (indices increase).
+    pub fouls: Vec<Foul>,
+}
+
+impl Default for GameView {
+    fn default() -> Self {
+        GameView {
+            time: 0.0,
+            team_left: None,
+            team_right: None,
+            half: 1,
+            score_left: 0,
+            score_right: 0,
+            play_mode: PlayMode::BeforeKickOff,
+            pass_wait: [None, None],
+            fouls: Vec::new(),
+        }
+    }
 }
 
 impl GameView {
@@ -63,7 +84,18 @@ impl GameView {
         items.push(GameStateItem::ScoreLeft(self.score_left));
         items.push(GameStateItem::ScoreRight(self.score_right));
         items.push(GameStateItem::PlayMode(i64::from(self.play_mode.code())));
+        self.push_waits(&mut items);
+        items.extend(self.fouls.iter().map(|f| GameStateItem::Foul(*f)));
         items
+    }
+
+    fn push_waits(&self, items: &mut Vec<GameStateItem>) {
+        if let Some(w) = self.pass_wait[0] {
+            items.push(GameStateItem::PassModeScoreWaitLeft(w));
+        }
+        if let Some(w) = self.pass_wait[1] {
+            items.push(GameStateItem::PassModeScoreWaitRight(w));
+        }
     }
 
     /// The predicates of a partial update for a monitor that was last sent `last`: the time,
@@ -93,6 +125,57 @@ impl GameView {
         if self.play_mode != last.play_mode {
             items.push(GameStateItem::PlayMode(i64::from(self.play_mode.code())));
         }
+        self.push_waits(&mut items);
+        let sent = last.fouls.last().map_or(0, |f| f.index);
+        items.extend(
+            self.fouls
+                .iter()
+                .filter(|f| f.index > sent)
+                .map(|f| GameStateItem::Foul(*f)),
+        );
         items
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use spark_protocol::monitor::FoulType;
+    use spark_protocol::trainer::Team;
+
+    fn foul(index: i64) -> Foul {
+        Foul {
+            index,
+            kind: FoulType::Incapable,
+            team: Team::Left,
+            unum: 3,
+        }
+    }
+
+    #[test]
+    fn fouls_and_pass_waits_are_sent_once_and_while_active() {
+        let a = GameView {
+            fouls: vec![foul(1)],
+            ..GameView::default()
+        };
+        let b = GameView {
+            fouls: vec![foul(1), foul(2)],
+            pass_wait: [None, Some(7.5)],
+            play_mode: PlayMode::PlayOn,
+            ..GameView::default()
+        };
+        let items = b.partial_items(&a);
+        assert!(items.contains(&GameStateItem::Foul(foul(2))));
+        assert!(
+            !items.contains(&GameStateItem::Foul(foul(1))),
+            "sent already"
+        );
+        assert!(items.contains(&GameStateItem::PassModeScoreWaitRight(7.5)));
+        assert!(b.full_items().contains(&GameStateItem::Foul(foul(1))));
+        assert!(
+            !b.partial_items(&b)
+                .iter()
+                .any(|i| matches!(i, GameStateItem::Foul(_)))
+        );
     }
 }

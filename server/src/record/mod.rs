@@ -235,6 +235,7 @@ mod tests {
             score_left: 0,
             score_right: 0,
             play_mode: PlayMode::BeforeKickOff,
+            ..GameView::default()
         }
     }
 

@@ -103,6 +103,9 @@ pub fn run(args: &ReplayArgs, flags: &Flags) -> Result<(), ReplayError> {
     if !positive(args.step) {
         return Err(ReplayError::Invalid("step"));
     }
+    if config.record.is_some() {
+        warn!("replay: --record has no effect here (a monitor can record what it is sent)");
+    }
     let timeline = Arc::new(Timeline::load(&args.file, args.step)?);
     let runtime =
         crate::app::runtime(config.net_threads, "spark-replay").map_err(ReplayError::Runtime)?;

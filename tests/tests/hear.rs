@@ -51,6 +51,9 @@ fn heard(p: &Perception) -> Vec<Hear> {
 fn scene(server: &Server) -> Vec<Client> {
     let mut c = agents(server, &[("Red", 1), ("Red", 2), ("Blue", 1), ("Blue", 2)]);
     let mut m = server.monitor();
+    // A game that is over: the referee leaves the robots where the trainer puts them (before
+    // kick-off it would send each back into its own half) and the clock stands at 0.
+    m.send("(playMode GameOver)");
     m.send(
         "(agent (team Left) (unum 1) (move 0 0 0.385 0))\
          (agent (team Left) (unum 2) (move 3 4 0.385 0))\

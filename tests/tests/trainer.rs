@@ -14,14 +14,15 @@ fn monitor_moves_poses_and_reports_ground_truth() {
     m.send(
         "(groundTruth (team Left) (unum 3))(setJoints (team Left) (unum 3) (hj1 30) (rlj4 -20))",
     );
-    m.send("(agent (team Left) (unum 3) (move 2 1 0.385 -90))");
+    // Within the own half: before kick-off the referee sends robots back into it.
+    m.send("(agent (team Left) (unum 3) (move -2 1 0.385 -90))");
     // Trainer commands act at the next cycle's apply phase; give them time to arrive.
     std::thread::sleep(Duration::from_millis(200));
     a.send("(syn)");
     let p = a.recv();
     let pos = mypos(&p).expect("ground truth on");
     assert!(
-        (pos[0] - 2.0).abs() < 0.05 && (pos[1] - 1.0).abs() < 0.05,
+        (pos[0] + 2.0).abs() < 0.05 && (pos[1] - 1.0).abs() < 0.05,
         "moved: {pos:?}"
     );
     assert!(

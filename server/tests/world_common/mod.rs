@@ -18,6 +18,8 @@ pub fn nao(t: u32) -> spark_rsg::PhysicsView {
 /// A world with one standing Nao of type `t` at the origin.
 pub fn world_with(t: u32) -> (World, RobotId) {
     let mut w = World::new(WorldConfig::default());
+    // The ball starts on the centre spot, where these robots stand: move it away.
+    w.place_ball([0.0, 8.0, spark_server::world::BALL_RADIUS]);
     let id = w.spawn_robot(&nao(t), 0.0, 0.0, 0.0).expect("spawn");
     (w, id)
 }

@@ -16,6 +16,36 @@ fn close(a: [f64; 3], b: [f64; 3], tol: f64) -> bool {
     a.iter().zip(&b).all(|(x, y)| (x - y).abs() <= tol)
 }
 
+/// Sends `before` and then `ball` to the trainer; returns the ball command (for the message).
+fn monitor_cmd(monitor: &mut Monitor, before: &[&str], ball: &str) -> String {
+    for c in before {
+        monitor.command(c);
+    }
+    monitor.command(ball);
+    ball.to_string()
+}
+
+/// After a ball command sent it out of play: within 10 cycles the mode is `want`, and once
+/// the set piece's 1 s pause is over the monitor shows the ball at `spot`. Returns the last
+/// perceptions.
+fn out_of_play(
+    what: &str,
+    agents: &mut [spark_e2e::Client],
+    monitor: &Monitor,
+    want: PlayMode,
+    spot: [f64; 3],
+    tol: f64,
+) -> Vec<spark_protocol::agent::Perception> {
+    let p = steps(agents, 10);
+    assert_eq!(mode(&p[0]), want, "after {what}");
+    let p = steps(agents, 60);
+    let (b, pm, ..) = monitor.at_time(game_time(&p[0]));
+    assert_eq!(pm, Some(want.code().into()));
+    let b = b.expect("the ball in the scene");
+    assert!(close(b, spot, tol), "{want}: ball at {b:?}, spot {spot:?}");
+    p
+}
+
 #[test]
 fn scripted_game() {
     let server = Server::start(&["--train", "--ground-truth"]);
@@ -109,46 +139,41 @@ fn scripted_game() {
     assert_eq!(mode(&p[0]), PlayMode::PlayOn);
 
     // Over the side line at x = 5: a kick-in for the other team at the crossing point.
-    monitor.command("(ball (pos 5 9.9 0.042) (vel 0 2 0))");
-    let p = steps(&mut agents, 10);
-    assert_eq!(mode(&p[0]), PlayMode::KickInRight);
-    let p = steps(&mut agents, 60);
-    let (b, pm, ..) = monitor.at_time(game_time(&p[0]));
-    assert_eq!(pm, Some(PlayMode::KickInRight.code().into()));
-    let b = b.unwrap();
-    assert!(
-        close(b, [5.0, 10.0 - BALL_R, BALL_R], 0.05),
-        "kick-in spot: {b:?}"
+    let p = out_of_play(
+        &monitor_cmd(&mut monitor, &[], "(ball (pos 5 9.9 0.042) (vel 0 2 0))"),
+        &mut agents,
+        &monitor,
+        PlayMode::KickInRight,
+        [5.0, 10.0 - BALL_R, BALL_R],
+        0.05,
     );
-
+    assert_eq!(gs(&p[0]).play_mode, Some(PlayMode::KickInRight));
     // Over the left goal line beside the goal, last touched by the left team (defending
     // there): a corner for the right team, at SimSpark's corner spot.
-    monitor.command("(playMode PlayOn)");
-    monitor.command("(ball (pos -14.95 6 0.042) (vel -2 0 0))");
-    let p = steps(&mut agents, 10);
-    assert_eq!(mode(&p[0]), PlayMode::CornerKickRight);
-    let p = steps(&mut agents, 60);
-    let (b, ..) = monitor.at_time(game_time(&p[0]));
-    let b = b.unwrap();
-    assert!(
-        close(
-            b,
-            [-(15.0 - BALL_R), (20.0 + 2.1) / 4.0 - BALL_R, BALL_R],
-            0.01
-        ),
-        "corner spot: {b:?}"
+    let corner = [-(15.0 - BALL_R), (20.0 + 2.1) / 4.0 - BALL_R, BALL_R];
+    let cmds = ["(playMode PlayOn)"];
+    let ball = "(ball (pos -14.95 6 0.042) (vel -2 0 0))";
+    let done = monitor_cmd(&mut monitor, &cmds, ball);
+    out_of_play(
+        &done,
+        &mut agents,
+        &monitor,
+        PlayMode::CornerKickRight,
+        corner,
+        0.01,
     );
-
     // Over the right goal line, last touched by the attacking left team: a goal kick for the
     // right team, 1 m in front of its goal.
-    monitor.command("(playMode PlayOn)");
-    monitor.command("(ball (pos 14.95 -5 0.042) (vel 2 0 0))");
-    let p = steps(&mut agents, 10);
-    assert_eq!(mode(&p[0]), PlayMode::GoalKickRight);
-    let p = steps(&mut agents, 60);
-    let (b, ..) = monitor.at_time(game_time(&p[0]));
-    let b = b.unwrap();
-    assert!(close(b, [14.0, 0.0, BALL_R], 0.01), "goal-kick spot: {b:?}");
+    let ball = "(ball (pos 14.95 -5 0.042) (vel 2 0 0))";
+    let done = monitor_cmd(&mut monitor, &cmds, ball);
+    let p = out_of_play(
+        &done,
+        &mut agents,
+        &monitor,
+        PlayMode::GoalKickRight,
+        [14.0, 0.0, BALL_R],
+        0.01,
+    );
     // Both agents saw the same game throughout.
     assert_eq!(gs(&p[0]), gs(&p[1]));
 }

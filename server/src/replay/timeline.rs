@@ -23,6 +23,9 @@ pub enum TimelineError {
     /// No line of the file is a full state.
     #[error("the game log {0} has no full-state line")]
     NoFullState(PathBuf),
+    /// The timeline has no lines.
+    #[error("the game log has no lines")]
+    Empty,
     /// A line does not read as a monitor message, or does not fit the scene before it.
     #[error("game log line {line}: {reason}")]
     BadLine {
@@ -196,7 +199,10 @@ impl Timeline {
     /// What a monitor knows after lines up to `k`: the last full state at or before `k`
     /// with every later partial update up to `k` applied.
     pub fn state_at(&self, k: usize) -> Result<SceneState, TimelineError> {
-        let k = k.min(self.lines.len().saturating_sub(1));
+        if self.lines.is_empty() {
+            return Err(TimelineError::Empty);
+        }
+        let k = k.min(self.lines.len() - 1);
         let first = (0..=k).rev().find(|&i| self.lines[i].full).unwrap_or(0);
         let mut state = SceneState::new();
         for line in &self.lines[first..=k] {
@@ -287,6 +293,34 @@ mod tests {
         assert_eq!(game_time(b"((time 12.5)(half 1))(RDS 0 1)()"), Some(12.5));
         assert_eq!(game_time(b"((time nan))(RDS 0 1)()"), None);
         assert_eq!(game_time(b"((time 1"), None);
+    }
+
+    #[test]
+    fn garbage_never_panics() {
+        let junk = [
+            "",
+            "\n\n",
+            "(RSG 0 1)",
+            "(RDS 0 1)(RSG 0 1)\n(RSG 0 1)((nd",
+            "((time 1e400))(RSG 0 1)()\n((time x)(RDS 0 1)\n\u{fffd}(RDS 0 1)",
+            "((time 0))(RSG 0 1)((nd TRF (SLT 1 2 3)))\n((time 0))(RDS 0 1)((nd (SLT)))",
+        ];
+        for text in junk {
+            let t = Timeline::from_bytes(Bytes::from(text), 0.2);
+            for k in 0..t.len() + 2 {
+                let _ = t.state_at(k);
+                let _ = t.full_at(k);
+                let _ = t.line(k);
+            }
+            for x in [f64::NAN, -1.0, 0.0, 1e300, f64::INFINITY] {
+                let _ = t.index_at(x);
+                let _ = t.index_at_game_time(x);
+            }
+        }
+        assert!(matches!(
+            Timeline::from_bytes(Bytes::new(), 0.2).state_at(0),
+            Err(TimelineError::Empty)
+        ));
     }
 
     #[test]

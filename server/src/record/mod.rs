@@ -3,9 +3,10 @@
 //! `$monitorLoggerStep`), so existing log players (rcssmonitor3d, RoboViz) read it.
 //!
 //! The log is one more consumer of the monitor stream with its own delta state
-//! ([`MonitorStream`]): its first line is a full state, a full state follows every change of
-//! the scene's structure and, as in SimSpark, at least every 3 s (SimSpark needs that because
-//! its logger shares delta state with the monitors; here it keeps seeking in a long log cheap).
+//! ([`crate::monitor::stream::MonitorStream`]): its first line is a full state, a full state
+//! follows every change of the scene's structure and, as in SimSpark, at least every 3 s
+//! (SimSpark needs that because its logger shares delta state with the monitors; here it keeps
+//! seeking in a long log cheap).
 //!
 //! The simulation thread only hands the scene it built for the update (moved, not copied)
 //! and the game state to a bounded channel ([`QUEUE_LINES`] entries); a thread of its own

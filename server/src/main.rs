@@ -34,15 +34,17 @@ fn main() -> ExitCode {
             return report("replay", spark_server::replay::run(args, &cli.flags));
         }
         Some(CliCommand::Snapshot(args)) => {
-            let done = spark_server::snapshot::run(args).map(|(line, layout)| {
-                // The one line on stdout: where world points are in the picture.
+            let done = spark_server::snapshot::run(args).map(|d| {
+                // The one line on stdout: what was drawn and where world points are in it.
                 println!(
-                    "snapshot: line {line} of {} written to {} ({}x{} px); {}",
+                    "snapshot: line {} of {} written to {} ({}x{} px); caption: {}; {}",
+                    d.line,
                     args.file.display(),
                     args.out.display(),
-                    layout.size.0,
-                    layout.size.1,
-                    layout.describe()
+                    d.layout.size.0,
+                    d.layout.size.1,
+                    d.caption,
+                    d.layout.describe()
                 );
             });
             return report("snapshot", done);

@@ -85,6 +85,8 @@ fn the_log_is_simspark_format_at_its_step_with_the_game_in_it() {
 fn replay_serves_the_recording_byte_for_byte_to_every_monitor() {
     let (path, lines, _) = recorded("replay.log");
     let mut replay = Replay::start(&path, &["--speed", "200"]);
+    // A monitor reading nothing holds up nobody but itself.
+    let _silent = replay.monitor();
     let mut a = replay.monitor();
     let mut b = replay.monitor();
     let got_a = read(&mut a, lines.len());

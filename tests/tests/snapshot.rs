@@ -6,7 +6,7 @@ mod monitor_support;
 
 use std::process::Command;
 
-use monitor_support::{log_lines, record_game, state_at, temp_path, torsos};
+use monitor_support::{log_lines, record_game_after, state_at, temp_path, torsos};
 use spark_e2e::server_binary;
 use spark_protocol::monitor::{Matrix4, NodeKind, visit_world};
 use spark_protocol::trainer::Team;
@@ -88,7 +88,12 @@ impl Geometry {
 #[test]
 fn the_snapshot_shows_robots_and_ball_where_the_log_has_them() {
     let log = temp_path("snapshot.log");
-    let truth = record_game(&log, &[(-6.0, 4.0)], 200);
+    let truth = record_game_after(
+        &log,
+        "(playMode PlayOn)(score (left 2) (right 1))",
+        &[(-6.0, 4.0)],
+        200,
+    );
     let lines = log_lines(&log);
     let out = temp_path("snapshot.png");
     let at = 0.2 * (lines.len() - 1) as f64;
@@ -108,6 +113,16 @@ fn the_snapshot_shows_robots_and_ball_where_the_log_has_them() {
     assert!(
         stdout.contains(&format!("line {}", lines.len() - 1)),
         "{stdout}"
+    );
+    // The caption names the play mode, the teams and the score the log has.
+    let caption = stdout
+        .split("caption: ")
+        .nth(1)
+        .and_then(|c| c.split(';').next())
+        .expect("a caption");
+    assert!(
+        caption.starts_with("PlayOn") && caption.contains("Home 2 : 1 Away"),
+        "{caption}"
     );
     let g = Geometry::parse(&stdout);
     let pic = Picture::load(&out);

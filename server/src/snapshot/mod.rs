@@ -160,9 +160,19 @@ const RIGHT_GOAL: RGBColor = RGBColor(90, 180, 255);
 const BACKGROUND: RGBColor = RGBColor(40, 40, 40);
 const OTHER: RGBColor = RGBColor(150, 150, 150);
 
-/// Draws the log's moment at `args.at` into `args.out`; returns the line drawn and the
-/// layout.
-pub fn run(args: &SnapshotArgs) -> Result<(usize, Layout), SnapshotError> {
+/// What a snapshot drew.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Drawn {
+    /// The log line drawn.
+    pub line: usize,
+    /// Where world points are in the picture.
+    pub layout: Layout,
+    /// The caption at the top.
+    pub caption: String,
+}
+
+/// Draws the log's moment at `args.at` (or `args.game_time`) into `args.out`.
+pub fn run(args: &SnapshotArgs) -> Result<Drawn, SnapshotError> {
     let time_ok = |t: f64| t.is_finite() && t >= 0.0;
     if !time_ok(args.at) || !args.game_time.is_none_or(time_ok) {
         return Err(SnapshotError::Invalid(
@@ -202,7 +212,11 @@ pub fn run(args: &SnapshotArgs) -> Result<(usize, Layout), SnapshotError> {
         path: args.out.clone(),
         message,
     })?;
-    Ok((k, layout))
+    Ok(Drawn {
+        line: k,
+        layout,
+        caption,
+    })
 }
 
 fn or_dash(s: &str) -> &str {

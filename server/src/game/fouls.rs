@@ -3,8 +3,8 @@
 //! touching (a touch group larger than two), with the records monitors are sent.
 //!
 //! Differences from SimSpark: players are evaluated in a fixed order (team, number) instead of
-//! a random one, so runs are reproducible; charging and the self-collision rule are not
-//! evaluated yet.
+//! a random one, so runs are reproducible; charging is not evaluated yet (the self-collision
+//! rule is [`super::selfcol`]).
 
 use std::collections::BTreeMap;
 
@@ -67,7 +67,7 @@ fn key(p: &Player) -> (u8, i64) {
 }
 
 impl Fouls {
-    fn record(&mut self, kind: FoulType, p: &Player, at: f64) {
+    pub(crate) fn record(&mut self, kind: FoulType, p: &Player, at: f64) {
         self.next_index += 1;
         // A held foul is recorded every cycle (as SimSpark does); log it once.
         let repeat = self

@@ -10,6 +10,7 @@
 //!   pieces, drop ball).
 //! * [`place`]: where set pieces put the ball and how players are cleared from it.
 //! * [`pass`]: pass mode.
+//! * [`selfcol`]: the self-collision rule (joints frozen).
 //! * [`fouls`]: fallen robots, illegal defence, touching and charging, with the monitor's foul
 //!   records.
 
@@ -18,6 +19,7 @@ pub mod pass;
 pub mod place;
 pub mod referee;
 pub mod rules;
+pub mod selfcol;
 
 use nalgebra::Vector3;
 use spark_protocol::PlayMode;
@@ -121,6 +123,8 @@ pub struct Game {
     pub(crate) fouls: fouls::Fouls,
     /// Pass-mode bookkeeping.
     pub(crate) pass: pass::PassState,
+    /// Joints frozen by the self-collision rule.
+    pub(crate) frozen: selfcol::Frozen,
     /// Players at the last update (for the kick-off rule's "more than two agents").
     pub(crate) players: usize,
 }
@@ -150,6 +154,7 @@ impl Game {
             piece: None,
             fouls: fouls::Fouls::default(),
             pass: pass::PassState::default(),
+            frozen: selfcol::Frozen::default(),
             players: 0,
         }
     }

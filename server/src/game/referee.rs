@@ -48,6 +48,7 @@ impl Game {
         if !self.paused() {
             self.fouls_update(world, players, dt);
         }
+        self.self_collision_rule(world, players);
         self.halves(world);
     }
 

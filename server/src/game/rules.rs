@@ -55,6 +55,14 @@ pub struct Rules {
     pub goalie_ground_max_time: f64,
     /// A fouled robot is held up this long before it is moved off the field, s.
     pub foul_hold_time: f64,
+    /// Two of a robot's boxes overlapping by more than this are a self-collision, m.
+    pub self_collisions_tolerance: f64,
+    /// Self-collisions freeze the colliding limbs' joints (FoulOnSelfCollisions).
+    pub foul_on_self_collisions: bool,
+    /// A joint frozen by a self-collision stays frozen this long, s.
+    pub self_collision_joint_frozen_time: f64,
+    /// ... and cannot be frozen again until this long after its thaw, s.
+    pub self_collision_joint_thaw_time: f64,
     /// Robot-type limits (§5.1): at most this many of one type per team.
     pub max_robot_type_count: usize,
     /// At least this many distinct types per full team.
@@ -104,6 +112,10 @@ impl Default for Rules {
             ground_max_time: 15.0,
             goalie_ground_max_time: 30.0,
             foul_hold_time: 0.5,
+            self_collisions_tolerance: 0.04,
+            foul_on_self_collisions: true,
+            self_collision_joint_frozen_time: 1.0,
+            self_collision_joint_thaw_time: 2.0,
             max_robot_type_count: 7,
             min_robot_types_count: 3,
             max_sum_two_robot_types: 9,

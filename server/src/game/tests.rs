@@ -161,3 +161,62 @@ fn beam_only_before_kick_off_and_after_goals() {
     assert!(game.beam_allowed());
     assert_eq!(game.scores(), (1, 0));
 }
+
+fn angle(world: &World, id: crate::world::RobotId, name: &str) -> f64 {
+    world
+        .sense(id)
+        .percepts
+        .iter()
+        .find_map(|p| match p {
+            spark_protocol::agent::Percept::HingeJoint(j) if j.name == name => Some(j.angle),
+            _ => None,
+        })
+        .expect("joint")
+}
+
+#[test]
+fn crossed_legs_freeze_the_leg_joints_for_a_second() {
+    let mut world = World::new(WorldConfig::default());
+    let model = nao();
+    let id = world.spawn_robot(&model, -5.0, 0.0, -90.0).unwrap();
+    let players = [Player {
+        robot: id,
+        side: Side::Left,
+        unum: 2,
+    }];
+    assert!(world.self_collisions(id, 0.04).is_empty(), "standing");
+    let mut game = Game::default();
+    game.trainer_play_mode(&mut world, PlayMode::PlayOn);
+    run(&mut game, &mut world, &players, 5);
+    assert!(game.recent_fouls().is_empty());
+    // Knock-kneed as far as the hip rolls go: the legs overlap by more than 4 cm.
+    let pose = [("llj2", -25f64.to_radians()), ("rlj2", 25f64.to_radians())];
+    world.set_joint_angles(id, &pose, false).unwrap();
+    assert!(!world.self_collisions(id, 0.04).is_empty());
+    game.update(&mut world, &players, 0.02);
+    let fouls = game.recent_fouls();
+    assert_eq!(fouls.len(), 1, "{fouls:?}");
+    assert_eq!(
+        fouls[0].kind,
+        spark_protocol::monitor::FoulType::SelfCollision
+    );
+    // Frozen: commands to the legs are ignored.
+    let before = angle(&world, id, "llj2");
+    for _ in 0..20 {
+        world.set_hinge_velocity(id, "lle2", 2.0).unwrap();
+        world.step();
+        game.update(&mut world, &players, 0.02);
+    }
+    let held = angle(&world, id, "llj2");
+    assert!((held - before).abs() < 2.0, "frozen: {before} -> {held}");
+    // Thawed after 1 s: the joint follows its command again.
+    run(&mut game, &mut world, &players, 40);
+    let start = angle(&world, id, "llj2");
+    for _ in 0..10 {
+        world.set_hinge_velocity(id, "lle2", 2.0).unwrap();
+        world.step();
+        game.update(&mut world, &players, 0.02);
+    }
+    let moved = angle(&world, id, "llj2");
+    assert!(moved - start > 5.0, "thawed: {start} -> {moved}");
+}

@@ -40,6 +40,8 @@ pub(crate) struct Dof {
     pub(crate) fmax: f64,
     /// Commanded velocity, rad/s (already clamped).
     pub(crate) v_cmd: f64,
+    /// Frozen by the self-collision rule: held at zero velocity, commands ignored.
+    pub(crate) frozen: bool,
 }
 
 /// Joint kinds the world simulates.
@@ -112,6 +114,8 @@ pub(crate) struct Robot {
     pub(crate) joints: Vec<JointInfo>,
     pub(crate) items: Vec<SenseItem>,
     pub(crate) frps: Vec<Frp>,
+    /// Box colliders for the self-collision rule.
+    pub(crate) sc_boxes: Vec<super::selfcol::ScBox>,
     /// The torso's orientation in the model (its "upright").
     pub(crate) root_rot0: UnitQuaternion<f64>,
     /// The link whose acceleration ACC reports (the accelerometer's body).
@@ -188,6 +192,7 @@ pub(crate) fn build_robot(
 
     let mut colliders = Vec::new();
     let mut collider_link = Vec::new();
+    let mut sc_boxes = Vec::new();
     for c in &model.colliders {
         let (Some(b), Some(shape)) = (c.body, c.shape) else {
             tracing::debug!(collider = ?c.name, "collider without body or shape skipped");
@@ -203,6 +208,14 @@ pub(crate) fn build_robot(
             .insert_with_parent(builder, links[b].handle, &mut phys.bodies);
         colliders.push(h);
         collider_link.push((h, b));
+        if matches!(shape, Shape::Box { .. }) {
+            sc_boxes.push(super::selfcol::ScBox {
+                handle: h,
+                name: c.name.clone(),
+                not_collide_with: c.not_collide_with.clone(),
+                freeze: c.freeze_effectors.clone(),
+            });
+        }
     }
 
     // Joints, inserted from the root outwards so every child joins the torso's multibody.
@@ -301,6 +314,7 @@ pub(crate) fn build_robot(
         joints,
         items,
         frps,
+        sc_boxes,
         root_rot0: root_pose0.rotation,
         acc_link,
         prev_linvel: Vector3::zeros(),
@@ -506,6 +520,7 @@ fn revolute(
         max_speed: ax.max_speed.map(f64::abs).unwrap_or(f64::INFINITY),
         fmax: ax.max_motor_force.map(f64::abs).unwrap_or(0.0),
         v_cmd: 0.0,
+        frozen: false,
     })
 }
 

@@ -27,6 +27,7 @@ mod field;
 mod motor;
 mod place;
 mod robot;
+mod selfcol;
 mod sense;
 
 use std::collections::BTreeMap;

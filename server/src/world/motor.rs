@@ -97,6 +97,10 @@ pub(crate) fn name_key(name: &str) -> u64 {
 
 fn command_dof(phys: &PhysicsWorld, robot: &mut Robot, d: usize, v: f64, guard: bool, eff: &str) {
     let dof = &mut robot.dofs[d];
+    if dof.frozen {
+        dof.v_cmd = 0.0;
+        return;
+    }
     if guard {
         let (q, _) = Robot::dof_state(phys, dof);
         if q.is_nan() || q <= dof.lo || q >= dof.hi {

@@ -200,23 +200,21 @@ fn crossed_legs_freeze_the_leg_joints_for_a_second() {
         fouls[0].kind,
         spark_protocol::monitor::FoulType::SelfCollision
     );
+    // How far llj2 turns in `n` cycles commanded at 2 rad/s.
+    let mut push = |world: &mut World, game: &mut Game, n: usize| {
+        let start = angle(world, id, "llj2");
+        for _ in 0..n {
+            world.set_hinge_velocity(id, "lle2", 2.0).unwrap();
+            world.step();
+            game.update(world, &players, 0.02);
+        }
+        angle(world, id, "llj2") - start
+    };
     // Frozen: commands to the legs are ignored.
-    let before = angle(&world, id, "llj2");
-    for _ in 0..20 {
-        world.set_hinge_velocity(id, "lle2", 2.0).unwrap();
-        world.step();
-        game.update(&mut world, &players, 0.02);
-    }
-    let held = angle(&world, id, "llj2");
-    assert!((held - before).abs() < 2.0, "frozen: {before} -> {held}");
+    let held = push(&mut world, &mut game, 20);
+    assert!(held.abs() < 2.0, "frozen, moved {held} deg");
     // Thawed after 1 s: the joint follows its command again.
     run(&mut game, &mut world, &players, 40);
-    let start = angle(&world, id, "llj2");
-    for _ in 0..10 {
-        world.set_hinge_velocity(id, "lle2", 2.0).unwrap();
-        world.step();
-        game.update(&mut world, &players, 0.02);
-    }
-    let moved = angle(&world, id, "llj2");
-    assert!(moved - start > 5.0, "thawed: {start} -> {moved}");
+    let moved = push(&mut world, &mut game, 10);
+    assert!(moved > 5.0, "thawed, moved {moved} deg");
 }

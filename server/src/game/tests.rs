@@ -201,7 +201,7 @@ fn crossed_legs_freeze_the_leg_joints_for_a_second() {
         spark_protocol::monitor::FoulType::SelfCollision
     );
     // How far llj2 turns in `n` cycles commanded at 2 rad/s.
-    let mut push = |world: &mut World, game: &mut Game, n: usize| {
+    let push = |world: &mut World, game: &mut Game, n: usize| {
         let start = angle(world, id, "llj2");
         for _ in 0..n {
             world.set_hinge_velocity(id, "lle2", 2.0).unwrap();

@@ -9,6 +9,8 @@ use game_support::{Monitor, game_time, gs, join, mode, step, steps};
 use spark_e2e::{Server, mypos};
 use spark_protocol::PlayMode;
 use spark_protocol::agent::Side;
+use spark_protocol::monitor::FoulType;
+use spark_protocol::trainer::Team;
 
 const BALL_R: f64 = 0.042;
 
@@ -207,4 +209,36 @@ fn half_time_and_game_over() {
     );
     let (_, _, sl, sr) = monitor.at_time(600.0);
     assert_eq!((sl, sr), (Some(2), Some(3)));
+}
+
+#[test]
+fn illegal_defence_is_reported_to_monitors() {
+    let server = Server::start(&["--train", "--ground-truth"]);
+    let mut monitor = Monitor::watch(server.monitor());
+    let mut agents = Vec::new();
+    for unum in 1..=4 {
+        join(&server, &mut agents, "rsg/agent/nao/nao.rsg", unum, "Wall");
+    }
+    // All four in their own penalty area (x in [-15, -13.2], |y| <= 3).
+    let beams: Vec<String> = (0..4)
+        .map(|i| format!("(beam -14 {} 0)", -1.8 + 1.2 * i as f64))
+        .collect();
+    step(&mut agents, &beams);
+    steps(&mut agents, 2);
+    // Fouls count only once the game runs.
+    monitor.command("(kickOff Left)");
+    let p = steps(&mut agents, 4);
+    let fouls = monitor.fouls_at(game_time(&p[0]));
+    assert_eq!(fouls.len(), 1, "{fouls:?}");
+    let f = fouls[0];
+    assert_eq!(f.kind, FoulType::IllegalDefence);
+    assert_eq!(f.team, Team::Left);
+    assert_ne!(f.unum, 1, "the goalie is never the one moved");
+    let moved = mypos(&p[(f.unum - 1) as usize]).unwrap();
+    assert!(moved[0] > -13.2, "moved out of the area: {moved:?}");
+    let inside = p
+        .iter()
+        .filter(|q| mypos(q).is_some_and(|m| m[0] < -13.2 && m[1].abs() < 3.0))
+        .count();
+    assert_eq!(inside, 3);
 }

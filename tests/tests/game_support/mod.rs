@@ -80,6 +80,14 @@ impl Monitor {
     }
 }
 
+impl Monitor {
+    /// The foul records seen so far, once the monitor has caught up with game time `t`.
+    pub fn fouls_at(&self, t: f64) -> Vec<spark_protocol::monitor::Foul> {
+        self.at_time(t);
+        self.seen.lock().unwrap().state.game.fouls.clone()
+    }
+}
+
 /// The ball centre in a monitor's scene: the top-level transform holding the soccer ball mesh.
 pub fn ball(state: &SceneState) -> Option<[f64; 3]> {
     state.scene.as_deref()?.iter().find_map(|n| {

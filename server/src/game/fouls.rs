@@ -3,8 +3,8 @@
 //! touching (a touch group larger than two), with the records monitors are sent.
 //!
 //! Differences from SimSpark: players are evaluated in a fixed order (team, number) instead of
-//! a random one, so runs are reproducible; charging is not evaluated yet (the self-collision
-//! rule is [`super::selfcol`]).
+//! a random one, so runs are reproducible. Charging is [`super::charging`], the
+//! self-collision rule [`super::selfcol`].
 
 use std::collections::BTreeMap;
 
@@ -50,8 +50,8 @@ struct PlayerState {
     upright: f64,
     in_area: bool,
     touching: bool,
-    /// Held up after an incapable foul: cycles held so far.
-    held: Option<u32>,
+    /// Held up after an incapable or charging foul: cycles held so far, and the foul.
+    held: Option<(u32, FoulType)>,
 }
 
 /// The fouls' bookkeeping.
@@ -106,6 +106,7 @@ impl Game {
         self.fouls.players.retain(|k, _| live.contains(k));
         let mut ordered = players.to_vec();
         ordered.sort_by_key(key);
+        self.charging(world, &ordered, dt);
         for p in &ordered {
             self.incapable(world, players, p, dt);
         }
@@ -115,6 +116,14 @@ impl Game {
         self.touching(world, players);
     }
 
+    /// Starts the "hold, then move off the field" penalty for `p` (unless it is held already).
+    pub(crate) fn hold(&mut self, p: &Player, kind: FoulType) {
+        let st = self.fouls.players.entry(key(p)).or_default();
+        if st.held.is_none() {
+            st.held = Some((0, kind));
+        }
+    }
+
     /// Not standing / on the ground too long: held up, then moved off the field.
     fn incapable(&mut self, world: &mut World, players: &[Player], p: &Player, dt: f64) {
         let r = &self.rules;
@@ -122,16 +131,16 @@ impl Game {
         let now = self.clock;
         let t = world.torso_pose(p.robot).translation.vector;
         let st = self.fouls.players.entry(key(p)).or_default();
-        if let Some(n) = st.held {
+        if let Some((n, kind)) = st.held {
             if n as f64 * dt >= r.foul_hold_time {
                 st.held = None;
                 st.not_standing = 0.0;
                 st.ground = 0.0;
                 place::repos(world, players, p, r);
             } else {
-                st.held = Some(n + 1);
+                st.held = Some((n + 1, kind));
                 world.translate_torso(p.robot, [t.x, t.y, 1.0 + 0.01 * n as f64]);
-                self.fouls.record(FoulType::Incapable, p, now);
+                self.fouls.record(kind, p, now);
             }
             return;
         }
@@ -157,7 +166,7 @@ impl Game {
             (r.not_standing_max_time, r.ground_max_time)
         };
         if st.not_standing > ns_max || st.ground > g_max {
-            st.held = Some(0);
+            st.held = Some((0, FoulType::Incapable));
         }
     }
 

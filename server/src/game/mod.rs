@@ -11,9 +11,11 @@
 //! * [`place`]: where set pieces put the ball and how players are cleared from it.
 //! * [`pass`]: pass mode.
 //! * [`selfcol`]: the self-collision rule (joints frozen).
+//! * [`charging`]: the charging foul.
 //! * [`fouls`]: fallen robots, illegal defence, touching and charging, with the monitor's foul
 //!   records.
 
+pub mod charging;
 pub mod fouls;
 pub mod pass;
 pub mod place;
@@ -125,6 +127,8 @@ pub struct Game {
     pub(crate) pass: pass::PassState,
     /// Joints frozen by the self-collision rule.
     pub(crate) frozen: selfcol::Frozen,
+    /// Movement history for the charging rule.
+    pub(crate) charge: charging::Charging,
     /// Players at the last update (for the kick-off rule's "more than two agents").
     pub(crate) players: usize,
 }
@@ -155,6 +159,7 @@ impl Game {
             fouls: fouls::Fouls::default(),
             pass: pass::PassState::default(),
             frozen: selfcol::Frozen::default(),
+            charge: charging::Charging::default(),
             players: 0,
         }
     }

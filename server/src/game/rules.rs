@@ -63,6 +63,27 @@ pub struct Rules {
     pub self_collision_joint_frozen_time: f64,
     /// ... and cannot be frozen again until this long after its thaw, s.
     pub self_collision_joint_thaw_time: f64,
+    /// Charging is judged at all (UseCharging).
+    pub use_charging: bool,
+    /// A charger moves at least this fast (3-cycle average), m/s.
+    pub charging_min_speed: f64,
+    /// Near the ball, moving within this angle of it is playing the ball, degrees.
+    pub charging_min_ball_speed_angle: f64,
+    /// Near the ball, being this much closer to it than the opponent is playing it, m.
+    pub charging_min_delta_dist: f64,
+    /// Near the ball, heading this much more at the ball than at the opponent is playing it,
+    /// degrees.
+    pub charging_min_delta_ang: f64,
+    /// A recent ball touch (and being moved by the server) protects this long, s.
+    pub charging_immunity_time: f64,
+    /// A charging contact must last this long, s.
+    pub charging_collision_min_time: f64,
+    /// The ball rules apply within this distance of the ball, m.
+    pub charging_max_ball_rules_dist: f64,
+    /// No charging when the contact is this close to the ball, m.
+    pub charging_min_coll_ball_dist: f64,
+    /// The charger closes in on the opponent at least this fast, m/s.
+    pub charging_min_collision_speed: f64,
     /// Robot-type limits (§5.1): at most this many of one type per team.
     pub max_robot_type_count: usize,
     /// At least this many distinct types per full team.
@@ -116,6 +137,16 @@ impl Default for Rules {
             foul_on_self_collisions: true,
             self_collision_joint_frozen_time: 1.0,
             self_collision_joint_thaw_time: 2.0,
+            use_charging: true,
+            charging_min_speed: 0.4,
+            charging_min_ball_speed_angle: 30.0,
+            charging_min_delta_dist: 0.05,
+            charging_min_delta_ang: 15.0,
+            charging_immunity_time: 1.0,
+            charging_collision_min_time: 0.2,
+            charging_max_ball_rules_dist: 1.0,
+            charging_min_coll_ball_dist: 0.1,
+            charging_min_collision_speed: 0.2,
             max_robot_type_count: 7,
             min_robot_types_count: 3,
             max_sum_two_robot_types: 9,

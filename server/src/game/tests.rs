@@ -218,3 +218,66 @@ fn crossed_legs_freeze_the_leg_joints_for_a_second() {
     let moved = push(&mut world, &mut game, 10);
     assert!(moved > 5.0, "thawed, moved {moved} deg");
 }
+
+/// Left 5 runs at 1 m/s along +x into Right 6 for 60 cycles with the ball at `ball`; the foul
+/// records and Left 5's final torso position.
+fn run_into_opponent(ball: [f64; 3]) -> (Vec<fouls::FoulRecord>, Vector3<f64>) {
+    let mut world = World::new(WorldConfig::default());
+    let model = nao();
+    let a = world.spawn_robot(&model, -5.7, 0.0, -90.0).unwrap();
+    let b = world.spawn_robot(&model, -5.0, 0.0, 90.0).unwrap();
+    let players = [
+        Player {
+            robot: a,
+            side: Side::Left,
+            unum: 5,
+        },
+        Player {
+            robot: b,
+            side: Side::Right,
+            unum: 6,
+        },
+    ];
+    let mut game = Game::default();
+    game.trainer_play_mode(&mut world, PlayMode::PlayOn);
+    world.place_ball(ball);
+    let mut records = Vec::new();
+    for _ in 0..60 {
+        let t = world.torso_pose(a).translation.vector;
+        if records.is_empty() {
+            world.translate_torso(a, [t.x + 0.02, t.y, t.z]);
+        }
+        world.step();
+        game.update(&mut world, &players, 0.02);
+        for f in game.recent_fouls() {
+            if !records
+                .iter()
+                .any(|r: &fouls::FoulRecord| r.index == f.index)
+            {
+                records.push(*f);
+            }
+        }
+    }
+    (records, world.torso_pose(a).translation.vector)
+}
+
+#[test]
+fn running_into_an_opponent_away_from_the_ball_is_charging() {
+    let (fouls, at) = run_into_opponent([0.0, 5.0, 0.042]);
+    let f = fouls.first().copied().expect("a foul");
+    assert_eq!(f.kind, spark_protocol::monitor::FoulType::Charging, "{f:?}");
+    assert_eq!((f.side, f.unum), (Side::Left, 5));
+    // Held, then moved off the field (y = ±10.5).
+    assert!((at.y.abs() - 10.5).abs() < 1.0, "moved off: {at:?}");
+}
+
+#[test]
+fn running_at_the_ball_between_two_opponents_is_no_charging() {
+    let (fouls, _) = run_into_opponent([-5.35, 0.0, 0.042]);
+    assert!(
+        fouls
+            .iter()
+            .all(|f| f.kind != spark_protocol::monitor::FoulType::Charging),
+        "{fouls:?}"
+    );
+}

@@ -16,7 +16,7 @@ use tracing::{info, warn};
 const EPISODE_ATTEMPTS: usize = 3;
 
 use crate::a3c::ActorCritic;
-use crate::env::reference::Reference;
+use crate::env::reference::{PoseFeatures, Reference};
 use crate::env::{Env, EnvConfig, EnvError};
 use crate::episode::Recorder;
 use crate::servers::{ServerProcess, ServerSpec};
@@ -41,6 +41,8 @@ pub struct EpisodeResult {
     pub fallen: bool,
     /// Steps.
     pub steps: usize,
+    /// How high each ankle rose above its lowest point in the episode, m (left, right).
+    pub foot_lift: [f64; 2],
     /// Where the recording went.
     pub recording: Option<PathBuf>,
     /// The robot's motion as a clip (measured angles and torso poses).
@@ -63,6 +65,16 @@ impl Report {
     /// Share of episodes that fell.
     pub fn fall_rate(&self) -> f64 {
         mean(self.episodes.iter().map(|e| f64::from(u8::from(e.fallen))))
+    }
+
+    /// Mean lift of the left and right ankle, m.
+    pub fn foot_lift(&self) -> [f64; 2] {
+        [0, 1].map(|i| mean(self.episodes.iter().map(|e| e.foot_lift[i])))
+    }
+
+    /// Mean episode length, s of simulated time.
+    pub fn seconds(&self) -> f64 {
+        mean(self.episodes.iter().map(|e| e.steps as f64 * 0.02))
     }
 
     /// Mean return.
@@ -166,6 +178,7 @@ pub fn run_episode(driver: &Driver<'_>, env: &mut Env) -> Result<EpisodeResult, 
     };
     let zero = vec![0.0f32; env.action_len()];
     let (mut ret, mut tracking, mut steps) = (0.0, 0.0, 0);
+    let mut ankle_range = [(f64::MAX, f64::MIN); 2];
     loop {
         let action = match driver {
             Driver::Policy(model) => model.act_deterministic(&obs),
@@ -176,6 +189,11 @@ pub fn run_episode(driver: &Driver<'_>, env: &mut Env) -> Result<EpisodeResult, 
         tracking += step.info.parts.tracking_error_deg;
         steps += 1;
         if let Some(s) = env.sensed() {
+            let f = PoseFeatures::of(&reference.model, &s.torso, &s.angles);
+            for (range, ankle) in ankle_range.iter_mut().zip(&f.effectors[2..4]) {
+                let z = s.torso.translation.vector.z + ankle.z;
+                *range = (range.0.min(z), range.1.max(z));
+            }
             motion.frames.push(Frame {
                 angles_deg: s.angles.iter().map(|a| a.to_degrees()).collect(),
                 torso: Some(TorsoPose::from_iso(&s.torso)),
@@ -190,6 +208,7 @@ pub fn run_episode(driver: &Driver<'_>, env: &mut Env) -> Result<EpisodeResult, 
                 tracking_deg: tracking / steps as f64,
                 fallen: step.info.fallen,
                 steps,
+                foot_lift: ankle_range.map(|(lo, hi)| (hi - lo).max(0.0)),
                 recording: None,
                 motion,
             });

@@ -173,3 +173,31 @@ fn a_killed_server_is_restarted_and_training_resumes_from_its_checkpoint() {
     assert!(second.counters.steps >= first.counters.steps + 5_000);
     assert!(second.counters.episodes >= first.counters.episodes);
 }
+
+#[test]
+fn one_worker_with_a_seed_is_deterministic() {
+    tch::set_num_threads(1);
+    let run = |dir: &Path| {
+        let mut s = settings(5);
+        s.workers = 1;
+        train(
+            &s,
+            &options(dir, 3_000, false),
+            Arc::new(AtomicBool::new(false)),
+        )
+        .unwrap();
+        let g = Global::load(&dir.join("checkpoint")).unwrap();
+        let mut vars: Vec<(String, tch::Tensor)> = g.model().vs.variables().into_iter().collect();
+        vars.sort_by(|a, b| a.0.cmp(&b.0));
+        (g.counters, vars)
+    };
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let (ca, va) = run(a.path());
+    let (cb, vb) = run(b.path());
+    assert_eq!(ca, cb);
+    assert!(ca.updates > 0);
+    for ((na, ta), (nb, tb)) in va.iter().zip(&vb) {
+        assert_eq!(na, nb);
+        assert!(ta.equal(tb), "{na} differs between two runs of seed 5");
+    }
+}

@@ -114,6 +114,7 @@ pub struct Worker {
     events: Sender<WorkerEvent>,
     stop: Arc<AtomicBool>,
     failures: u32,
+    step_budget: Option<u64>,
 }
 
 impl Worker {
@@ -143,7 +144,16 @@ impl Worker {
             events,
             stop,
             failures: 0,
+            step_budget: None,
         }
+    }
+
+    /// Stops the whole run (sets the stop flag) after the update that brings the global
+    /// step count to `steps`: with one worker, runs of the same seed then end after the
+    /// same update.
+    pub fn with_step_budget(mut self, steps: Option<u64>) -> Worker {
+        self.step_budget = steps;
+        self
     }
 
     /// The pid of the server this worker started, if it runs one.
@@ -250,6 +260,9 @@ impl Worker {
             match self.learn(&rollout, last_value) {
                 Ok(counters) => {
                     timing.learn = t0.elapsed().as_secs_f64();
+                    if self.step_budget.is_some_and(|b| counters.steps >= b) {
+                        self.stop.store(true, Ordering::Relaxed);
+                    }
                     let _ = self.events.send(WorkerEvent::Update {
                         worker: self.id,
                         counters,

@@ -281,12 +281,16 @@ pub fn train(a: TrainArgs) -> anyhow::Result<()> {
 }
 
 fn print_report(label: &str, r: &Report) {
+    let [left, right] = r.foot_lift();
     println!(
-        "{label}: {} episodes, tracking error {:.2}°, falls {:.0}%, mean return {:.3}",
+        "{label}: {} episodes of {:.1} s, tracking error {:.2}°, falls {:.0}%, mean return {:.3}, foot lift left {:.1} cm, right {:.1} cm",
         r.episodes.len(),
+        r.seconds(),
         r.tracking_deg(),
         100.0 * r.fall_rate(),
-        r.mean_return()
+        r.mean_return(),
+        100.0 * left,
+        100.0 * right
     );
 }
 

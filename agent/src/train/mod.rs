@@ -172,7 +172,8 @@ pub fn train(
             seed,
             tx.clone(),
             Arc::clone(&stop),
-        );
+        )
+        .with_step_budget(options.budget.steps);
         let handle = std::thread::Builder::new()
             .name(format!("worker-{w}"))
             .spawn(move || worker.run())

@@ -12,6 +12,16 @@ fn main() -> std::process::ExitCode {
         )
         .with_writer(std::io::stderr)
         .init();
+    // A panic of the main thread ends the process without unwinding the workers, whose
+    // servers would outlive it: stop them all. (A worker that panics unwinds and stops its
+    // own server.)
+    let previous = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if std::thread::current().name() == Some("main") {
+            spark_agent::servers::stop_all();
+        }
+        previous(info);
+    }));
     match cli::Cli::parse().run() {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

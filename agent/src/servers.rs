@@ -9,6 +9,27 @@ use std::time::Duration;
 
 use tracing::{debug, warn};
 
+/// The servers this process started and has not stopped yet, so a panic anywhere can stop
+/// them ([`stop_all`]) even when the thread owning them never unwinds.
+static LIVE: std::sync::Mutex<std::collections::BTreeSet<u32>> =
+    std::sync::Mutex::new(std::collections::BTreeSet::new());
+
+/// Kills every server this process started (for a panic hook; dropping a
+/// [`ServerProcess`] is the normal way).
+pub fn stop_all() {
+    let pids: Vec<u32> = LIVE
+        .lock()
+        .map(|l| l.iter().copied().collect())
+        .unwrap_or_default();
+    for pid in pids {
+        let _ = Command::new("kill")
+            .args(["-9", &pid.to_string()])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status();
+    }
+}
+
 /// How long a server may take to print its startup line.
 const STARTUP_TIMEOUT: Duration = Duration::from_secs(20);
 
@@ -156,6 +177,9 @@ impl ServerProcess {
             ));
         };
         debug!("started {binary}: agents {agent}, monitors {monitor}");
+        if let Ok(mut live) = LIVE.lock() {
+            live.insert(child.id());
+        }
         Ok(ServerProcess {
             child,
             agent,
@@ -182,6 +206,9 @@ impl Drop for ServerProcess {
             warn!("cannot stop server {}: {e}", self.child.id());
         }
         let _ = self.child.wait();
+        if let Ok(mut live) = LIVE.lock() {
+            live.remove(&self.child.id());
+        }
     }
 }
 

@@ -49,6 +49,11 @@ pub struct Config {
     pub record: Option<PathBuf>,
     /// Simulated seconds between log lines (SimSpark's `$monitorLoggerStep`, 0.2).
     pub record_step: f64,
+    /// Physics steps per 0.02 s cycle ([`crate::world::WorldConfig::substeps`]).
+    pub substeps: usize,
+    /// rapier solver iterations per physics step
+    /// ([`crate::world::WorldConfig::solver_iterations`]).
+    pub solver_iterations: usize,
 }
 
 impl Default for Config {
@@ -71,11 +76,22 @@ impl Default for Config {
             trainer: true,
             record: None,
             record_step: crate::record::DEFAULT_STEP,
+            substeps: crate::world::WorldConfig::default().substeps,
+            solver_iterations: crate::world::WorldConfig::default().solver_iterations,
         }
     }
 }
 
 impl Config {
+    /// The world's physics settings.
+    pub fn world_config(&self) -> crate::world::WorldConfig {
+        crate::world::WorldConfig {
+            substeps: self.substeps,
+            solver_iterations: self.solver_iterations,
+            ..crate::world::WorldConfig::default()
+        }
+    }
+
     /// The agent listener's address.
     pub fn agent_addr(&self) -> SocketAddr {
         SocketAddr::new(self.bind, self.agent_port)
@@ -164,6 +180,8 @@ struct FileConfig {
     trainer: Option<bool>,
     record: Option<PathBuf>,
     record_step: Option<f64>,
+    substeps: Option<usize>,
+    solver_iterations: Option<usize>,
 }
 
 /// `spark-server`: the command line.
@@ -260,6 +278,12 @@ pub struct Flags {
     /// Simulated seconds between log lines [default: 0.2].
     #[arg(long, value_name = "SECONDS")]
     pub record_step: Option<f64>,
+    /// Physics steps per 0.02 s cycle [default: 1].
+    #[arg(long, value_name = "N")]
+    pub substeps: Option<usize>,
+    /// rapier solver iterations per physics step [default: 1].
+    #[arg(long, value_name = "N")]
+    pub solver_iterations: Option<usize>,
 }
 
 fn parse_on_off(s: &str) -> Result<bool, String> {
@@ -405,6 +429,30 @@ impl Flags {
         }
         if let Some(v) = self.record_step {
             c.record_step = v;
+        }
+        if let Some(v) = file.substeps {
+            c.substeps = v;
+        }
+        if let Some(v) = file.solver_iterations {
+            c.solver_iterations = v;
+        }
+        if let Some(v) = self.substeps {
+            c.substeps = v;
+        }
+        if let Some(v) = self.solver_iterations {
+            c.solver_iterations = v;
+        }
+        if !(1..=64).contains(&c.substeps) {
+            return Err(ConfigError::Invalid {
+                name: "substeps",
+                why: "must be 1 to 64",
+            });
+        }
+        if !(1..=64).contains(&c.solver_iterations) {
+            return Err(ConfigError::Invalid {
+                name: "solver-iterations",
+                why: "must be 1 to 64",
+            });
         }
         if !crate::record::valid_step(c.record_step) {
             return Err(ConfigError::Invalid {

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use spark_server::config::{Cli, CliCommand};
-use spark_server::world::{World, WorldConfig};
+use spark_server::world::World;
 
 /// Exit status of a subcommand, its error logged.
 fn report<E: std::fmt::Display>(what: &str, result: Result<(), E>) -> ExitCode {
@@ -58,7 +58,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match spark_server::app::run(&config, World::new(WorldConfig::default())) {
+    match spark_server::app::run(&config, World::new(config.world_config())) {
         Ok(_) => ExitCode::SUCCESS,
         Err(e) => {
             tracing::error!("{e}");

@@ -1,5 +1,5 @@
 //! Recorded episodes replay bit for bit against a fresh server, and a server with other
-//! simulation settings is caught at the first perception that differs.
+//! physics or timing is caught at the first perception that differs.
 
 use std::sync::Arc;
 use std::time::Duration;

@@ -19,6 +19,12 @@
 //!   implicit damping of the same size (0.01 / mass, 0.00005 / inertia, in 1/s).
 //! * The ball has continuous collision detection, so a hard shot cannot tunnel through a 4 cm
 //!   post in one 20 ms step.
+//! * **Rolling loses more than it should**: a ball sent sliding at 3 m/s rolls at 0.8 m/s
+//!   after 0.5 s (a rigid sphere with infinite friction would roll on at 5/7 of it, 2.14 m/s,
+//!   which is what rapier gives after the first step, and then it loses about a third every
+//!   second step) and stops after about 1 m with SimSpark's drag (the rigid-sphere model of
+//!   ODE's ball: about 2 m). The ball turns about 1 rad per 20 ms step at these speeds, which
+//!   is the suspected cause; not fixed.
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d::prelude::*;
@@ -214,5 +220,60 @@ impl Field {
                     p.collider1
                 }
             })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::world::{World, WorldConfig};
+
+    fn run(world: &mut World, cycles: usize) {
+        for _ in 0..cycles {
+            world.step();
+        }
+    }
+
+    #[test]
+    fn the_ball_rests_on_the_centre_spot_and_a_rolled_ball_stops() {
+        let mut world = World::new(WorldConfig::default());
+        run(&mut world, 50);
+        let b = world.ball_position();
+        assert!(b.x.abs() < 1e-3 && b.y.abs() < 1e-3, "{b:?}");
+        assert!(
+            (b.z - super::BALL_RADIUS).abs() < 2e-3,
+            "resting on the ground: {b:?}"
+        );
+        world.set_ball(None, Some([3.0, 0.0, 0.0]));
+        run(&mut world, 1500);
+        let b = world.ball_position();
+        let v = world.ball_velocity().norm();
+        assert!(v < 0.05, "stopped after 30 s: {v} m/s at {b:?}");
+        // It rolls on (about 1 m: rapier turns the slide into rolling with more loss than a
+        // rigid sphere would, see the module doc) and stays on the field.
+        assert!(b.x > 0.5 && b.x < 14.0, "rolled on: {b:?}");
+    }
+
+    #[test]
+    fn posts_crossbar_and_walls_stop_the_ball() {
+        let mut world = World::new(WorldConfig::default());
+        // At the right goal's +y post (y = 1.07, 4 cm thick, from x = 15 to 15.6).
+        world.set_ball(Some([14.0, 1.07, 0.3]), Some([8.0, 0.0, 0.0]));
+        run(&mut world, 30);
+        let b = world.ball_position();
+        assert!(b.x < 15.0, "bounced off the post: {b:?}");
+        // Into the back wall of the left goal through the mouth: it stays in the goal.
+        world.set_ball(Some([-14.0, 0.0, 0.2]), Some([-10.0, 0.0, 0.0]));
+        run(&mut world, 30);
+        let b = world.ball_position();
+        assert!(b.x > -15.6, "held by the back wall: {b:?}");
+        // Over the crossbar (z = 0.82) it cannot pass under: the bar stops a ball at z 0.8.
+        world.set_ball(Some([13.0, 0.0, 0.82]), Some([10.0, 0.0, 0.0]));
+        run(&mut world, 10);
+        assert!(world.ball_position().x < 15.0 + super::BALL_RADIUS);
+        // A boundary wall (x = 25) turns the ball back.
+        world.set_ball(Some([22.0, 5.0, 0.5]), Some([15.0, 0.0, 0.0]));
+        run(&mut world, 50);
+        let b = world.ball_position();
+        assert!(b.x < 24.5, "stopped by the wall: {b:?}");
     }
 }

@@ -19,12 +19,13 @@
 //!   implicit damping of the same size (0.01 / mass, 0.00005 / inertia, in 1/s).
 //! * The ball has continuous collision detection, so a hard shot cannot tunnel through a 4 cm
 //!   post in one 20 ms step.
-//! * **Rolling loses more than it should**: a ball sent sliding at 3 m/s rolls at 0.8 m/s
-//!   after 0.5 s (a rigid sphere with infinite friction would roll on at 5/7 of it, 2.14 m/s,
-//!   which is what rapier gives after the first step, and then it loses about a third every
-//!   second step) and stops after about 1 m with SimSpark's drag (the rigid-sphere model of
-//!   ODE's ball: about 2 m). The ball turns about 1 rad per 20 ms step at these speeds, which
-//!   is the suspected cause; not fixed.
+//! * **Rolling on the ground is solved analytically** ([`Field::roll`]): with a 20 ms step a
+//!   rolling 4.2 cm ball turns about 1 rad per step, and rapier's contact then loses most of
+//!   its speed (measured: a ball sent sliding at 3 m/s rolled at 0.8 m/s after 0.5 s, at
+//!   dt = 5 ms at the 2.14 m/s a rigid sphere keeps). While the ball touches nothing but the
+//!   ground, each step keeps its angular momentum about the contact point (what an infinitely
+//!   rough ground, ODE's μ = ∞, conserves), less SimSpark's drag, and sets the rolling state
+//!   it implies; spin about the vertical is kept. Kicks, bounces and posts stay rapier's.
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use rapier3d::prelude::*;
@@ -161,7 +162,72 @@ fn add_ball(
     (body, collider)
 }
 
+/// The ball's velocities before a step, for [`Field::roll`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct BallBefore {
+    v: Vector3<f64>,
+    w: Vector3<f64>,
+    on_ground: bool,
+}
+
 impl Field {
+    /// The ball's state before a step.
+    pub(crate) fn before_step(&self, phys: &PhysicsWorld) -> Option<BallBefore> {
+        let b = phys.bodies.get(self.ball)?;
+        let z = b.translation().z as f64;
+        let v = vec_from_r(b.linvel());
+        Some(BallBefore {
+            v,
+            w: vec_from_r(b.angvel()),
+            on_ground: z <= BALL_RADIUS + 0.003 && v.z.abs() < 0.1,
+        })
+    }
+
+    /// After a step of `dt`: a ball that was and is on the ground touching nothing else rolls
+    /// without slipping with the angular momentum about its contact point it had before the
+    /// step, reduced by SimSpark's drag (see the module doc).
+    pub(crate) fn roll(&self, phys: &mut PhysicsWorld, before: Option<BallBefore>, dt: f64) {
+        let Some(pre) = before.filter(|b| b.on_ground) else {
+            return;
+        };
+        let me = self.ball_collider;
+        let mut ground = false;
+        for pair in phys
+            .contact_pairs_with(me)
+            .filter(|p| p.has_any_active_contact())
+        {
+            let other = if pair.collider1 == me {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            match phys.colliders.get(other) {
+                Some(c) if c.shape().as_halfspace().is_some() => ground = true,
+                _ => return,
+            }
+        }
+        let Some(b) = phys.bodies.get_mut(self.ball) else {
+            return;
+        };
+        if !ground || b.translation().z as f64 > BALL_RADIUS + 0.003 {
+            return;
+        }
+        let (m, r) = (BALL_MASS, BALL_RADIUS);
+        let inertia = 0.4 * m * r * r;
+        let up = Vector3::z();
+        let mut l = pre.w * inertia + (up * r).cross(&pre.v) * m;
+        l.z = 0.0;
+        // Rolling decay rate of a rough sphere under linear and angular drag.
+        let rate = (BALL_DRAG.0 + BALL_DRAG.1 / (r * r)) / (m + inertia / (r * r));
+        let l = l / (1.0 + dt * rate);
+        let v = l.cross(&up) / (inertia / r + m * r);
+        let spin = vec_from_r(b.angvel()).z;
+        let w = up.cross(&v) / r + up * spin;
+        let vz = b.linvel().z as f64;
+        b.set_linvel(vec_to_r(&Vector3::new(v.x, v.y, vz)), true);
+        b.set_angvel(vec_to_r(&w), true);
+    }
+
     /// The ball centre, world frame.
     pub(crate) fn ball_position(&self, phys: &PhysicsWorld) -> Point3<f64> {
         phys.bodies
@@ -244,13 +310,16 @@ mod tests {
             "resting on the ground: {b:?}"
         );
         world.set_ball(None, Some([3.0, 0.0, 0.0]));
+        world.step();
+        let v = world.ball_velocity().x;
+        assert!((v - 3.0 * 5.0 / 7.0).abs() < 0.05, "rolling at once: {v}");
         run(&mut world, 1500);
         let b = world.ball_position();
         let v = world.ball_velocity().norm();
         assert!(v < 0.05, "stopped after 30 s: {v} m/s at {b:?}");
-        // It rolls on (about 1 m: rapier turns the slide into rolling with more loss than a
-        // rigid sphere would, see the module doc) and stays on the field.
-        assert!(b.x > 0.5 && b.x < 14.0, "rolled on: {b:?}");
+        // A rough sphere: 5/7 of the slide becomes rolling (2.14 m/s), which SimSpark's drag
+        // takes down at about 1.05/s: some 2 m.
+        assert!(b.x > 1.7 && b.x < 2.5, "rolled about 2 m: {b:?}");
     }
 
     #[test]

@@ -328,10 +328,12 @@ impl World {
             robot.begin_cycle();
         }
         for _ in 0..self.config.substeps {
+            let ball = self.field.before_step(&self.phys);
             for robot in self.robots.values_mut() {
                 motor::apply(&mut self.phys, robot, self.config.servo_damping, sub_dt);
             }
             self.phys.step();
+            self.field.roll(&mut self.phys, ball, sub_dt);
             for robot in self.robots.values_mut() {
                 contact::accumulate_frp(&self.phys, robot, sub_dt);
             }

@@ -242,3 +242,36 @@ fn illegal_defence_is_reported_to_monitors() {
         .count();
     assert_eq!(inside, 3);
 }
+
+#[test]
+fn trainer_selection_moves_and_repositions_players() {
+    let server = Server::start(&["--train", "--ground-truth"]);
+    let mut monitor = Monitor::watch(server.monitor());
+    let mut agents = Vec::new();
+    join(&server, &mut agents, "rsg/agent/nao/nao.rsg", 1, "Home");
+    join(&server, &mut agents, "rsg/agent/nao/nao.rsg", 2, "Home");
+    step(
+        &mut agents,
+        &["(beam -2 -3 0)".into(), "(beam -5 2 0)".into()],
+    );
+    steps(&mut agents, 2);
+    // (agent) without team and number moves the selected player 2.5 m towards its goal.
+    monitor.command("(select (team Left) (unum 2))");
+    monitor.command("(agent)");
+    let p = steps(&mut agents, 2);
+    let at = mypos(&p[1]).unwrap();
+    assert!(
+        (at[0] + 7.5).abs() < 0.1 && (at[1] - 2.0).abs() < 0.1,
+        "moved back: {at:?}"
+    );
+    // (select) goes on to the next player (wrapping to number 1); (repos) sends it to its
+    // off-field spot, x = -0.6 (7 - 1), on the side away from the ball.
+    monitor.command("(select)");
+    monitor.command("(repos)");
+    let p = steps(&mut agents, 2);
+    let at = mypos(&p[0]).unwrap();
+    assert!(
+        (at[0] + 3.6).abs() < 0.5 && (at[1].abs() - 10.5).abs() < 0.5,
+        "repositioned: {at:?}"
+    );
+}

@@ -131,6 +131,8 @@ pub struct Game {
     pub(crate) charge: charging::Charging,
     /// Players at the last update (for the kick-off rule's "more than two agents").
     pub(crate) players: usize,
+    /// The trainer's selected player (`(select ...)`).
+    pub(crate) selected: Option<(Side, i64)>,
 }
 
 impl Default for Game {
@@ -161,6 +163,7 @@ impl Game {
             frozen: selfcol::Frozen::default(),
             charge: charging::Charging::default(),
             players: 0,
+            selected: None,
         }
     }
 

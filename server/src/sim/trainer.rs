@@ -3,7 +3,7 @@
 //! `setJoints` and `groundTruth`.
 
 use spark_protocol::agent::Side;
-use spark_protocol::trainer::{Target, Team, TrainerCommand};
+use spark_protocol::trainer::{Selection, Target, Team, TrainerCommand};
 use tracing::{debug, info, warn};
 
 use super::Sim;
@@ -35,10 +35,9 @@ impl Sim {
         match command {
             TrainerCommand::Agent(cmd) => {
                 let Some((team, unum)) = cmd.target.both() else {
-                    warn!(
-                        "monitor {monitor}: {} without (team) and (unum) (moving the selected players) is not supported, ignored",
-                        TrainerCommand::Agent(cmd)
-                    );
+                    // SimSpark: without team and number, pos/move are ignored and the selected
+                    // player is moved 2.5 m back (§6.2).
+                    self.move_selected_back(monitor);
                     return;
                 };
                 let Some(robot) = self.robot_of(team, unum) else {
@@ -93,23 +92,21 @@ impl Sim {
             }
             TrainerCommand::Kill(target) => {
                 // Unlike SimSpark (§10.1 item 9) the connection is closed with the robot.
-                let Some((team, unum)) = target.both() else {
-                    warn!(
-                        "monitor {monitor}: kill of the selected player is not supported, ignored"
-                    );
+                let Some(who) = self.target_of(&target) else {
+                    warn!("monitor {monitor}: kill without a player (none selected), ignored");
                     return;
                 };
-                let side = side_of(team);
                 for a in self.agents.values_mut() {
-                    if side.is_some() && a.registration == side.map(|s| (s, unum)) {
+                    if a.registration == Some(who) {
                         info!(
-                            "monitor {monitor}: kill {team} {unum}: agent {} disconnected",
-                            a.id
+                            "monitor {monitor}: kill {:?} {}: agent {} disconnected",
+                            who.0, who.1, a.id
                         );
                         a.close();
                     }
                 }
             }
+            TrainerCommand::Select(sel) => self.select(monitor, sel),
             TrainerCommand::KickOff(team) => {
                 let side = side_of(team);
                 self.game.kick_off(&mut self.world, side);
@@ -131,17 +128,12 @@ impl Sim {
             }
             TrainerCommand::Score { left, right } => self.game.set_score(left, right),
             TrainerCommand::Repos(target) => {
-                let Some((team, unum)) = target.both() else {
-                    warn!(
-                        "monitor {monitor}: repos of the selected player is not supported, ignored"
-                    );
-                    return;
-                };
                 let players = self.players();
-                let Some(p) = side_of(team)
-                    .and_then(|s| players.iter().find(|p| (p.side, p.unum) == (s, unum)))
+                let Some(p) = self
+                    .target_of(&target)
+                    .and_then(|w| players.iter().find(|p| (p.side, p.unum) == w))
                 else {
-                    warn!("monitor {monitor}: no robot {team} {unum}, repos ignored");
+                    warn!("monitor {monitor}: repos names no robot (or none is selected), ignored");
                     return;
                 };
                 crate::game::place::repos(&mut self.world, &players, p, self.game.rules());
@@ -153,6 +145,65 @@ impl Sim {
                 info!("monitor {monitor}: {other} is not supported yet, ignored");
             }
         }
+    }
+
+    /// The player a command names: its team and number, or without both the selected one.
+    fn target_of(&self, target: &Target) -> Option<(Side, i64)> {
+        match (target.team, target.unum) {
+            (Some(t), Some(u)) => side_of(t).map(|s| (s, u)),
+            (None, None) => self.game.selected,
+            _ => None,
+        }
+    }
+
+    /// `(select ...)`: a player by team and number, the next one, or none.
+    fn select(&mut self, monitor: ClientId, sel: Selection) {
+        let mut all: Vec<(Side, i64)> = self.players().iter().map(|p| (p.side, p.unum)).collect();
+        all.sort_by_key(|(s, u)| (matches!(s, Side::Right), *u));
+        self.game.selected = match sel {
+            Selection::Player { team, unum } => {
+                let want = side_of(team).map(|s| (s, unum));
+                if want.is_none_or(|w| !all.contains(&w)) {
+                    warn!("monitor {monitor}: select {team} {unum}: no such player");
+                }
+                want.filter(|w| all.contains(w))
+            }
+            Selection::Next => {
+                let at = self
+                    .game
+                    .selected
+                    .and_then(|s| all.iter().position(|p| *p == s));
+                match at {
+                    Some(i) => all.get((i + 1) % all.len().max(1)).copied(),
+                    None => all.first().copied(),
+                }
+            }
+            Selection::Clear => None,
+        };
+    }
+
+    /// `(agent ...)` without team and number: the selected player 2.5 m towards its own
+    /// goal, or 2.5 m towards the long axis if that would put it behind its goal line.
+    fn move_selected_back(&mut self, monitor: ClientId) {
+        let players = self.players();
+        let Some(p) = self
+            .game
+            .selected
+            .and_then(|w| players.iter().find(|p| (p.side, p.unum) == w))
+        else {
+            warn!("monitor {monitor}: agent command without a player and none selected, ignored");
+            return;
+        };
+        let rules = self.game.rules().clone();
+        let t = self.world.torso_pose(p.robot).translation.vector;
+        let d = rules.free_kick_move_dist;
+        let x = t.x + crate::game::own_sign(p.side) * d;
+        let (x, y) = if x.abs() <= rules.half_length() {
+            (x, t.y)
+        } else {
+            (t.x, if t.y > 0.0 { t.y - d } else { t.y + d })
+        };
+        crate::game::place::move_player(&mut self.world, &players, p, x, y, &rules);
     }
 
     fn robot_of(&self, team: Team, unum: i64) -> Option<RobotId> {

@@ -215,6 +215,29 @@ pub struct DemoArgs {
     world: WorldArgs,
 }
 
+/// `plot RUN`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// Run folder.
+    run: PathBuf,
+}
+
+/// `plot`: redraws `learning_curve.png` from `progress.csv`.
+pub fn plot(a: PlotArgs) -> anyhow::Result<()> {
+    let rows = spark_agent::train::stats::read_log(&a.run.join("progress.csv"));
+    if rows.is_empty() {
+        bail!("{}: no progress.csv rows", a.run.display());
+    }
+    let title = RunSettings::load(&a.run)
+        .ok()
+        .and_then(|s| s.reference().ok())
+        .map_or_else(|| "run".to_string(), |r| r.name);
+    let out = a.run.join("learning_curve.png");
+    spark_agent::train::plot::learning_curve(&out, &title, &rows)?;
+    println!("{}", out.display());
+    Ok(())
+}
+
 fn stop_flag() -> Arc<AtomicBool> {
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);

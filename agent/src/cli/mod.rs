@@ -36,6 +36,8 @@ enum Command {
     Bench(learn::BenchArgs),
     /// The main job: train on the hand-made wave, evaluate, draw the learning curve.
     Demo(learn::DemoArgs),
+    /// Draw a run's learning curve again from its progress.csv.
+    Plot(learn::PlotArgs),
 }
 
 impl Cli {
@@ -50,6 +52,7 @@ impl Cli {
             Command::Replay(a) => learn::replay(a),
             Command::Bench(a) => learn::bench(a),
             Command::Demo(a) => learn::demo(a),
+            Command::Plot(a) => learn::plot(a),
         }
     }
 }

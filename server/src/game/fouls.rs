@@ -72,8 +72,8 @@ impl Fouls {
         // A held foul is recorded every cycle (as SimSpark does); log it once.
         let repeat = self
             .records
-            .last()
-            .is_some_and(|r| (r.kind, r.side, r.unum) == (kind, p.side, p.unum));
+            .iter()
+            .any(|r| (r.kind, r.side, r.unum) == (kind, p.side, p.unum));
         if !repeat {
             info!("foul {:?} by {:?} {}", kind, p.side, p.unum);
         }

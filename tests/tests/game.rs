@@ -275,3 +275,41 @@ fn trainer_selection_moves_and_repositions_players() {
         "repositioned: {at:?}"
     );
 }
+
+#[test]
+fn pass_mode_and_its_scoring_wait() {
+    let server = Server::start(&["--train", "--ground-truth"]);
+    let mut monitor = Monitor::watch(server.monitor());
+    let mut agents = Vec::new();
+    join(&server, &mut agents, "rsg/agent/nao/nao.rsg", 3, "Home");
+    step(&mut agents, &["(beam -3 0 0)".into()]);
+    steps(&mut agents, 2);
+    monitor.command("(playMode PlayOn)");
+    let me = mypos(&steps(&mut agents, 1)[0]).unwrap();
+    // A resting ball 0.3 m ahead, nobody else near: the pass request is granted.
+    monitor.command(&format!(
+        "(ball (pos {} {} 0.042) (vel 0 0 0))",
+        me[0] + 0.3,
+        me[1]
+    ));
+    steps(&mut agents, 5);
+    step(&mut agents, &["(pass)".into()]);
+    let p = steps(&mut agents, 1);
+    assert_eq!(mode(&p[0]), PlayMode::PassLeft);
+    // It ends after 4 s; then the team may not score for 10 s, which monitors are told.
+    let p = steps(&mut agents, 200);
+    assert_eq!(mode(&p[0]), PlayMode::PlayOn);
+    let wait = monitor.pass_wait_left_at(game_time(&p[0]));
+    assert!(
+        wait.is_some_and(|w| w > 5.0 && w <= 10.0),
+        "scoring wait {wait:?}"
+    );
+    // A goal now is a goal kick for the defenders instead.
+    monitor.command("(ball (pos 15.3 0 0.3) (vel 0 0 0))");
+    let p = steps(&mut agents, 2);
+    assert_eq!(mode(&p[0]), PlayMode::GoalKickRight);
+    assert_eq!(
+        (gs(&p[0]).score_left, gs(&p[0]).score_right),
+        (Some(0), Some(0))
+    );
+}

@@ -81,6 +81,18 @@ impl Monitor {
 }
 
 impl Monitor {
+    /// The left team's pass-mode scoring wait in the last message, once the monitor has
+    /// caught up with game time `t`.
+    pub fn pass_wait_left_at(&self, t: f64) -> Option<f64> {
+        self.at_time(t);
+        self.seen
+            .lock()
+            .unwrap()
+            .state
+            .game
+            .pass_mode_score_wait_left
+    }
+
     /// The foul records seen so far, once the monitor has caught up with game time `t`.
     pub fn fouls_at(&self, t: f64) -> Vec<spark_protocol::monitor::Foul> {
         self.at_time(t);

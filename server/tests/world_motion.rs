@@ -137,6 +137,23 @@ fn squat_placement_puts_the_soles_on_the_ground() {
 }
 
 #[test]
+fn a_full_pose_sets_the_torso_orientation_then_seats_the_robot() {
+    let (mut w, id) = world_with(0);
+    // Hips bent 0.3 rad with the torso pitched 0.3 rad back: the legs hang vertical again.
+    let q = nalgebra::UnitQuaternion::from_euler_angles(-0.3, 0.0, 0.2);
+    w.set_pose(id, &[("rlj3", 0.3), ("llj3", 0.3)], true, Some(q))
+        .unwrap();
+    let p = w.torso_pose(id);
+    assert!(p.rotation.angle_to(&q) < 1e-4, "{:?}", p.rotation);
+    assert!(w.lowest_point(id).unwrap().abs() < 0.001);
+    let thigh = w.body_pose(id, "rthigh").unwrap().rotation * -Vector3::z();
+    assert!(thigh.z < -0.99, "thigh axis {thigh:?}");
+    // Without an orientation the torso keeps the one it has.
+    w.set_pose(id, &[("rlj3", 0.0)], true, None).unwrap();
+    assert!(w.torso_pose(id).rotation.angle_to(&q) < 1e-4);
+}
+
+#[test]
 fn joint_signs_match_simspark() {
     let (mut w, id) = world_with(0);
     let dir = |w: &World, part: &str, local: Vector3<f64>| {

@@ -44,14 +44,16 @@ impl TrainerLink {
     }
 
     /// The commands that put robot `(team, unum)` at `pos` (torso centre) facing `yaw_deg`
-    /// (world frame, 0 facing +y) with the joint angles given in degrees, zero velocities,
-    /// re-seated on the ground.
+    /// (world frame, 0 facing +y) with the joint angles given in degrees and the torso
+    /// orientation `torso` (`[w, x, y, z]`, world frame), zero velocities, re-seated on the
+    /// ground.
     pub fn pose_commands(
         team: Team,
         unum: i64,
         pos: [f64; 3],
         yaw_deg: f64,
         angles_deg: &[(String, f64)],
+        torso: Option<[f64; 4]>,
     ) -> Vec<TrainerCommand> {
         let target = Target::player(team, unum);
         vec![
@@ -67,6 +69,7 @@ impl TrainerLink {
                     .map(|(n, a)| (n.as_str().into(), *a))
                     .collect(),
                 standing: true,
+                torso,
             }),
         ]
     }

@@ -32,6 +32,10 @@ use reward::{RewardConfig, RewardParts};
 const RESET_TOLERANCE_DEG: f64 = 1.5;
 /// Cycles to wait for a reset to show before sending it again.
 const RESET_WAIT_CYCLES: usize = 4;
+/// Where episodes happen (x, y in the world): in the left team's own half, clear of the ball
+/// on the centre spot and of the referee's kick-off rules (before kick-off a robot in the
+/// opponents' half or the centre circle is moved). The clip's torso offset is added to it.
+const TRAINING_SPOT: [f64; 2] = [-5.0, 0.0];
 /// Times a reset is sent before the environment gives up.
 const RESET_ATTEMPTS: usize = 3;
 
@@ -252,6 +256,7 @@ impl Env {
         let reference = Arc::clone(&self.reference);
         let frame = &reference.frames[self.start];
         let pos = frame.torso.translation.vector;
+        let q = frame.torso.rotation.quaternion();
         let angles: Vec<(String, f64)> = self
             .joints
             .iter()
@@ -261,9 +266,10 @@ impl Env {
         let pose = TrainerLink::pose_commands(
             Team::Left,
             i64::from(self.config.handshake.unum),
-            [pos.x, pos.y, pos.z],
+            [TRAINING_SPOT[0] + pos.x, TRAINING_SPOT[1] + pos.y, pos.z],
             reference.yaw_deg(self.start),
             &angles,
+            Some([q.w, q.i, q.j, q.k]),
         );
         let hold = vec![0.0; self.joints.len()];
         for _attempt in 0..RESET_ATTEMPTS {

@@ -16,7 +16,8 @@
 //!
 //! - `(setJoints (team T) (unum N) (NAME DEG)... [(standing 0|1)])`: [`JointAngles`], set joint
 //!   angles (degrees, by perceptor or effector name) with zero joint velocities in one cycle;
-//!   `standing` (default 1) re-seats the robot on the ground afterwards.
+//!   `standing` (default 1) re-seats the robot on the ground afterwards; `(torso W X Y Z)`
+//!   also sets the torso's world orientation (a quaternion, normalised) before that.
 //! - `(groundTruth [(team T)] [(unum N)] [(enable 0|1)])`: [`TrainerCommand::GroundTruth`],
 //!   add the torso's exact pose to the perceptions of the robots named (all robots when
 //!   neither team nor number is given; `enable` defaults to 1).
@@ -191,6 +192,9 @@ pub struct JointAngles {
     pub angles: Vec<(SmolStr, f64)>,
     /// Re-seat the robot on the ground afterwards (`(standing 1)`, the default).
     pub standing: bool,
+    /// `(torso W X Y Z)`: the torso's world orientation as a unit quaternion, set before the
+    /// re-seating (kept when absent), so a pose with tilted feet can stand flat.
+    pub torso: Option<[f64; 4]>,
 }
 
 /// One trainer command.

@@ -263,10 +263,10 @@ fn selection(e: Expr<'_, '_>) -> Result<Selection, ParseError> {
     }
 }
 
-/// `(setJoints (team T) (unum N) (NAME DEG)... (standing 0|1))`: `team`, `unum` and
-/// `standing` are reserved; every other sub-list is one joint with one finite angle.
+/// `(setJoints (team T) (unum N) (NAME DEG)... (standing 0|1) (torso W X Y Z))`: `team`,
+/// `unum`, `standing` and `torso` are reserved; every other sub-list is one joint with one finite angle.
 fn joint_angles(e: Expr<'_, '_>) -> Result<JointAngles, ParseError> {
-    let (mut team, mut unum, mut standing) = (None, None, None);
+    let (mut team, mut unum, mut standing, mut torso) = (None, None, None, None);
     let mut angles: Vec<(SmolStr, f64)> = Vec::new();
     for arg in e.args() {
         let head = arg
@@ -276,6 +276,7 @@ fn joint_angles(e: Expr<'_, '_>) -> Result<JointAngles, ParseError> {
             "team" => &mut team,
             "unum" => &mut unum,
             "standing" => &mut standing,
+            "torso" => &mut torso,
             joint => {
                 if angles.iter().any(|(n, _)| n == joint) {
                     return Err(arg.error(ErrorKind::Expected {
@@ -306,5 +307,16 @@ fn joint_angles(e: Expr<'_, '_>) -> Result<JointAngles, ParseError> {
             .map(|s| single(s, "standing 0 or 1").and_then(|v| flag(v, "standing 0 or 1")))
             .transpose()?
             .unwrap_or(true),
+        torso: torso.map(unit_quaternion).transpose()?,
     })
+}
+
+/// `(torso W X Y Z)`: four finite numbers, not all zero, normalised.
+fn unit_quaternion(e: Expr<'_, '_>) -> Result<[f64; 4], ParseError> {
+    let q = numbers_named(e, ["w", "x", "y", "z"])?;
+    let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !(norm.is_finite() && norm > 1e-9) {
+        return Err(e.expected("a torso quaternion W X Y Z that is not zero"));
+    }
+    Ok(q.map(|v| v / norm))
 }

@@ -59,6 +59,7 @@ fn set_joints_extension() {
             target: Target::player(Team::Left, 3),
             angles: vec![("hj1".into(), -20.5), ("rle3".into(), 45.0)],
             standing: true,
+            torso: None,
         })
     );
     assert_eq!(
@@ -72,7 +73,21 @@ fn set_joints_extension() {
         "(setJoints (team Right) (unum 1) (llj4 10) (standing 0))"
     );
     assert_eq!(TrainerCommand::parse(&cmd.to_string()).unwrap(), cmd);
+    let cmd =
+        TrainerCommand::parse("(setJoints (team Left) (unum 1) (torso 2 0 0 0) (hj1 5))").unwrap();
+    let TrainerCommand::SetJoints(j) = &cmd else {
+        panic!("{cmd:?}")
+    };
+    assert_eq!(j.torso, Some([1.0, 0.0, 0.0, 0.0]));
+    assert_eq!(
+        cmd.to_string(),
+        "(setJoints (team Left) (unum 1) (hj1 5) (torso 1 0 0 0))"
+    );
+    assert_eq!(TrainerCommand::parse(&cmd.to_string()).unwrap(), cmd);
     for bad in [
+        "(setJoints (team Left) (unum 1) (torso 0 0 0 0))",
+        "(setJoints (team Left) (unum 1) (torso 1 0 0))",
+        "(setJoints (team Left) (unum 1) (torso 1 0 0 inf))",
         "(setJoints (team Left) (unum 1) (hj1 nan))",
         "(setJoints (team Left) (unum 1) (hj1 1) (hj1 2))",
         "(setJoints (team Left) (unum 1) (hj1))",

@@ -85,6 +85,9 @@ pub(super) fn command(out: &mut String, command: &TrainerCommand) {
             if !j.standing {
                 out.push_str(" (standing 0)");
             }
+            if let Some(q) = &j.torso {
+                sub_numbers(out, "torso", q);
+            }
             out.push(')');
         }
         TrainerCommand::GroundTruth { target: t, enable } => {

@@ -69,7 +69,12 @@ impl Sim {
                         continue;
                     }
                     any = true;
-                    if let Err(e) = self.world.set_joint_angles(robot, &radians, j.standing) {
+                    let torso = j.torso.map(|[w, x, y, z]| {
+                        nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                            w, x, y, z,
+                        ))
+                    });
+                    if let Err(e) = self.world.set_pose(robot, &radians, j.standing, torso) {
                         warn!(
                             "monitor {monitor}: setJoints for agent {} refused: {e}",
                             a.id

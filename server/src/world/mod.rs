@@ -317,7 +317,24 @@ impl World {
             .robots
             .get_mut(&id)
             .ok_or(WorldError::UnknownRobot(id))?;
-        place::set_joint_angles(&mut self.phys, robot, angles, standing)
+        place::set_joint_angles(&mut self.phys, robot, angles, standing, None)
+    }
+
+    /// As [`World::set_joint_angles`], and also turns the torso to the world orientation
+    /// `torso` (when given) before re-seating: the training extension's full pose, so a pose
+    /// whose feet are flat only under a tilted torso stands flat.
+    pub fn set_pose(
+        &mut self,
+        id: RobotId,
+        angles: &[(&str, f64)],
+        standing: bool,
+        torso: Option<nalgebra::UnitQuaternion<f64>>,
+    ) -> Result<(), WorldError> {
+        let robot = self
+            .robots
+            .get_mut(&id)
+            .ok_or(WorldError::UnknownRobot(id))?;
+        place::set_joint_angles(&mut self.phys, robot, angles, standing, torso)
     }
 
     /// One cycle: `dt` (0.02 s) of simulated time, in [`WorldConfig::substeps`] rapier steps.

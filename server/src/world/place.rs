@@ -85,14 +85,16 @@ fn seat(phys: &mut PhysicsWorld, robot: &mut Robot) {
     }
 }
 
-/// Sets joint angles (radians, clamped to the stops) with zero velocities, torso pose kept,
-/// then re-seats the robot on the ground if `standing`. All-or-nothing: names and numbers are
+/// Sets joint angles (radians, clamped to the stops) with zero velocities, torso position
+/// kept and its orientation kept or set to `torso`, then re-seats the robot on the ground if
+/// `standing`. All-or-nothing: names and numbers are
 /// checked before anything changes.
 pub(crate) fn set_joint_angles(
     phys: &mut PhysicsWorld,
     robot: &mut Robot,
     angles: &[(&str, f64)],
     standing: bool,
+    torso: Option<UnitQuaternion<f64>>,
 ) -> Result<(), WorldError> {
     let mut targets = Vec::with_capacity(angles.len());
     for &(name, a) in angles {
@@ -139,8 +141,11 @@ pub(crate) fn set_joint_angles(
         }
         mb.apply_displacements(&v);
     }
-    let torso = pose_from_r(phys.bodies[root].position());
-    set_root_pose(phys, robot, torso);
+    let mut pose = pose_from_r(phys.bodies[root].position());
+    if let Some(q) = torso {
+        pose.rotation = q;
+    }
+    set_root_pose(phys, robot, pose);
     if standing {
         seat(phys, robot);
     }

@@ -3,6 +3,11 @@
 //! prints simulated cycles per wall second and the server's CPU time per cycle, next to the
 //! bare physics step rate of the same world measured in-process, so the protocol's share shows.
 //! Build with `--release`: `cargo run --release -p spark-server -- bench`.
+//!
+//! `spark-server bench --real-time` instead runs the server loop in this process in real-time
+//! mode (SimSpark's default: no sync) and prints how late its cycles start ([`realtime`]).
+
+mod realtime;
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpStream};
@@ -33,6 +38,14 @@ pub struct BenchArgs {
     /// ball and vision of robots with teams all run.
     #[arg(long)]
     pub game: bool,
+    /// Measure real-time mode instead: the server loop in this process on its 20 ms schedule,
+    /// agents answering every perception without `(syn)`; prints cycles/s and how late the
+    /// cycles started (p50/p99/max).
+    #[arg(long)]
+    pub real_time: bool,
+    /// Wall seconds measured per real-time run (after the agents joined and a warm-up).
+    #[arg(long, default_value_t = 10.0)]
+    pub seconds: f64,
 }
 
 /// Why the bench failed.
@@ -62,18 +75,23 @@ fn effectors(robot_type: u8) -> Vec<String> {
     v
 }
 
-fn sine_command(effectors: &[String], t: f64, phase: f64) -> String {
+fn sine_command(effectors: &[String], t: f64, phase: f64, syn: bool) -> String {
     let mut s = String::with_capacity(400);
     for (i, e) in effectors.iter().enumerate() {
         let v = 1.5 * (std::f64::consts::TAU * 0.5 * t + phase + i as f64 * 0.3).cos();
         s.push_str(&format!("({e} {v:.3})"));
     }
-    s.push_str("(syn)");
+    if syn {
+        s.push_str("(syn)");
+    }
     s
 }
 
 /// Runs the bench and prints one line per agent count.
 pub fn run(args: &BenchArgs) -> Result<(), BenchError> {
+    if args.real_time {
+        return realtime::run(args);
+    }
     let robot_type = args.robot_type.min(4);
     println!(
         "spark-server bench: {} cycles per run, robot type {robot_type}, sine on every joint",
@@ -324,83 +342,130 @@ struct Served {
     switches: f64,
 }
 
-/// Cycles per second and the server's use per cycle with `n` agents over TCP.
-fn served(n: usize, cycles: u64, robot_type: u8, game: bool) -> Result<Served, BenchError> {
-    let (server, addr) = start_server()?;
-    let pid = server.child.id();
-    let counter = Arc::new(AtomicU64::new(0));
-    let stop = Arc::new(AtomicBool::new(false));
-    let mut threads = Vec::new();
-    for k in 0..n {
-        // In a game each team's robots take types 0-4 in turn (SimSpark refuses an eighth
-        // robot of one type) and numbers 1-11.
-        let (robot_type, unum) = if game {
-            (((k / 2) % 5) as u8, k / 2 + 1)
-        } else {
-            (robot_type, 0)
-        };
-        let eff = Arc::new(effectors(robot_type));
-        let mut stream = TcpStream::connect(addr)?;
-        stream.set_nodelay(true)?;
-        stream.set_read_timeout(Some(Duration::from_secs(30)))?;
-        let (counter, stop) = (Arc::clone(&counter), Arc::clone(&stop));
-        threads.push(std::thread::spawn(move || -> std::io::Result<()> {
-            stream.write_all(&frame(&format!(
-                "(scene rsg/agent/nao/nao_hetero.rsg {robot_type})"
-            )))?;
-            let mut buf = Vec::new();
-            recv(&mut stream, &mut buf)?;
-            let team = if k % 2 == 0 { "BenchL" } else { "BenchR" };
-            stream.write_all(&frame(&format!(
-                "(init (unum {unum})(teamname {team}))(syn)"
-            )))?;
-            let mut c = 0u64;
-            while !stop.load(Ordering::Relaxed) {
+/// Raw TCP agents, one thread each: each builds a robot with `scene`, sends `init`, then
+/// answers every perception with a sine velocity on every joint (and `(syn)` if asked).
+struct Agents {
+    threads: Vec<std::thread::JoinHandle<std::io::Result<()>>>,
+    /// Perceptions agent 0 received.
+    counter: Arc<AtomicU64>,
+    stop: Arc<AtomicBool>,
+}
+
+impl Agents {
+    /// Connects `n` agents to `addr`, 20 ms apart. In a `game` each team's robots take types
+    /// 0-4 in turn (SimSpark refuses an eighth robot of one type) and numbers 1-11.
+    fn spawn(
+        addr: SocketAddr,
+        n: usize,
+        robot_type: u8,
+        game: bool,
+        syn: bool,
+    ) -> Result<Agents, BenchError> {
+        let counter = Arc::new(AtomicU64::new(0));
+        let stop = Arc::new(AtomicBool::new(false));
+        let mut threads = Vec::new();
+        for k in 0..n {
+            let (robot_type, unum) = if game {
+                (((k / 2) % 5) as u8, k / 2 + 1)
+            } else {
+                (robot_type, 0)
+            };
+            let eff = effectors(robot_type);
+            let mut stream = TcpStream::connect(addr)?;
+            stream.set_nodelay(true)?;
+            stream.set_read_timeout(Some(Duration::from_secs(30)))?;
+            let (counter, stop) = (Arc::clone(&counter), Arc::clone(&stop));
+            threads.push(std::thread::spawn(move || -> std::io::Result<()> {
+                stream.write_all(&frame(&format!(
+                    "(scene rsg/agent/nao/nao_hetero.rsg {robot_type})"
+                )))?;
+                let mut buf = Vec::new();
                 recv(&mut stream, &mut buf)?;
-                c += 1;
-                if k == 0 {
-                    counter.fetch_add(1, Ordering::Relaxed);
+                let team = if k % 2 == 0 { "BenchL" } else { "BenchR" };
+                let sync = if syn { "(syn)" } else { "" };
+                stream.write_all(&frame(&format!(
+                    "(init (unum {unum})(teamname {team})){sync}"
+                )))?;
+                let mut c = 0u64;
+                while !stop.load(Ordering::Relaxed) {
+                    recv(&mut stream, &mut buf)?;
+                    c += 1;
+                    if k == 0 {
+                        counter.fetch_add(1, Ordering::Relaxed);
+                    }
+                    let cmd = sine_command(&eff, c as f64 * 0.02, k as f64, syn);
+                    stream.write_all(&frame(&cmd))?;
                 }
-                let cmd = sine_command(&eff, c as f64 * 0.02, k as f64);
-                stream.write_all(&frame(&cmd))?;
-            }
-            Ok(())
-        }));
-        // Let each robot be built before the next agent joins (sync mode never waits for
-        // an agent without a robot, so this only spreads the builds over a few cycles).
-        std::thread::sleep(Duration::from_millis(20));
+                Ok(())
+            }));
+            // Let each robot be built before the next agent joins (sync mode never waits
+            // for an agent without a robot, so this only spreads the builds over a few
+            // cycles).
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        Ok(Agents {
+            threads,
+            counter,
+            stop,
+        })
     }
-    let wait_for = |target: u64| -> Result<(), BenchError> {
+
+    /// Perceptions agent 0 has received.
+    fn perceptions(&self) -> u64 {
+        self.counter.load(Ordering::Relaxed)
+    }
+
+    /// Waits until agent 0 has received `target` perceptions (10 minutes at most).
+    fn wait_for(&self, target: u64) -> Result<(), BenchError> {
         let end = Instant::now() + Duration::from_secs(600);
-        while counter.load(Ordering::Relaxed) < target {
+        while self.perceptions() < target {
             if Instant::now() > end {
                 return Err(BenchError::Server("no progress".into()));
             }
             std::thread::sleep(Duration::from_micros(200));
         }
         Ok(())
-    };
+    }
+
+    /// Asks the agents to stop; they end at their next perception or when the server closes.
+    fn stop(&self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+
+    /// Waits for every agent thread (after [`Agents::stop`] and the server gone).
+    fn join(self) {
+        for t in self.threads {
+            let _ = t.join();
+        }
+    }
+}
+
+/// Opens the trainer connection that sets PlayOn (kept open for the run by the caller).
+fn play_on(monitor: Option<SocketAddr>) -> Result<TcpStream, BenchError> {
+    let monitor = monitor.ok_or_else(|| BenchError::Server("no monitor port".into()))?;
+    let mut m = TcpStream::connect(monitor)?;
+    m.write_all(&frame("(playMode PlayOn)"))?;
+    Ok(m)
+}
+
+/// Cycles per second and the server's use per cycle with `n` agents over TCP.
+fn served(n: usize, cycles: u64, robot_type: u8, game: bool) -> Result<Served, BenchError> {
+    let (server, addr) = start_server()?;
+    let pid = server.child.id();
+    let agents = Agents::spawn(addr, n, robot_type, game, true)?;
     // The trainer connection stays open for the run.
     let _trainer = if game {
-        let monitor = server
-            .monitor
-            .ok_or_else(|| BenchError::Server("no monitor port".into()))?;
-        let mut m = TcpStream::connect(monitor)?;
-        m.write_all(&frame("(playMode PlayOn)"))?;
-        Some(m)
+        Some(play_on(server.monitor)?)
     } else {
         None
     };
-    let base = counter.load(Ordering::Relaxed);
-    wait_for(base + WARMUP)?;
-    let (c0, u0, t0) = (counter.load(Ordering::Relaxed), usage(pid)?, Instant::now());
-    wait_for(c0 + cycles)?;
-    let (c1, u1, t1) = (counter.load(Ordering::Relaxed), usage(pid)?, Instant::now());
-    stop.store(true, Ordering::Relaxed);
+    agents.wait_for(agents.perceptions() + WARMUP)?;
+    let (c0, u0, t0) = (agents.perceptions(), usage(pid)?, Instant::now());
+    agents.wait_for(c0 + cycles)?;
+    let (c1, u1, t1) = (agents.perceptions(), usage(pid)?, Instant::now());
+    agents.stop();
     drop(server);
-    for t in threads {
-        let _ = t.join();
-    }
+    agents.join();
     let done = (c1 - c0) as f64;
     let per = |a: u64, b: u64| b.saturating_sub(a) as f64 / done;
     Ok(Served {

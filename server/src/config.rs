@@ -92,6 +92,15 @@ impl Config {
         }
     }
 
+    /// The network side's settings.
+    pub fn net_config(&self) -> crate::net::NetConfig {
+        crate::net::NetConfig {
+            send_queue: self.send_queue,
+            max_frame_len: self.max_frame_len,
+            trainer: self.trainer,
+        }
+    }
+
     /// The agent listener's address.
     pub fn agent_addr(&self) -> SocketAddr {
         SocketAddr::new(self.bind, self.agent_port)

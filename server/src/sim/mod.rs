@@ -39,6 +39,7 @@ use spark_protocol::trainer::TrainerCommand;
 use tracing::{debug, info, warn};
 
 pub use agent::{Agent, WARNING_LIMIT};
+pub use pacing::Lateness;
 
 use crate::config::Config;
 use crate::net::{ClientId, ClientKind, Doorbell, Event};
@@ -89,12 +90,14 @@ impl From<&Config> for SimConfig {
 use crate::monitor::{Feed, MonitorClient as Monitor};
 
 /// Counters the loop keeps (returned when it stops).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct SimStats {
     /// Cycles run.
     pub cycles: u64,
     /// Agents disconnected by the sync timeout.
     pub sync_timeouts: u64,
+    /// Real-time mode: how late each cycle started against its schedule (empty otherwise).
+    pub lateness: Lateness,
 }
 
 /// The simulation: world, agents, time.
@@ -152,11 +155,40 @@ impl Sim {
     }
 
     /// Runs until `(killsim)` or until every event sender is gone.
-    pub fn run(mut self) -> SimStats {
+    pub fn run(self) -> SimStats {
+        self.run_while(|_| true)
+    }
+
+    /// As [`Sim::run`], also calling `go_on` after every cycle and stopping when it returns
+    /// false (the bench uses it to restart [`SimStats::lateness`] after a warm-up and to stop).
+    pub fn run_while(mut self, mut go_on: impl FnMut(&mut Sim) -> bool) -> SimStats {
         self.models.preload_naos();
-        while self.cycle() {}
-        info!("simulation stopped after {} cycles", self.stats.cycles);
+        while self.cycle() && go_on(&mut self) {}
+        let l = &self.stats.lateness;
+        if l.cycles() > 0 {
+            info!(
+                "simulation stopped after {} cycles; cycle start lateness p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms, {} cycles 2 ms late or more ({} of them overran)",
+                self.stats.cycles,
+                l.percentile(0.5).as_secs_f64() * 1e3,
+                l.percentile(0.99).as_secs_f64() * 1e3,
+                l.max().as_secs_f64() * 1e3,
+                l.at_least(Duration::from_millis(2)),
+                l.late_overruns()
+            );
+        } else {
+            info!("simulation stopped after {} cycles", self.stats.cycles);
+        }
         self.stats
+    }
+
+    /// The counters so far.
+    pub fn stats(&self) -> &SimStats {
+        &self.stats
+    }
+
+    /// Forgets the cycle start lateness recorded so far (e.g. a warm-up's).
+    pub fn restart_lateness(&mut self) {
+        self.stats.lateness = Lateness::new();
     }
 
     /// One cycle (see the module doc); false once the simulation should stop.
@@ -200,6 +232,11 @@ impl Sim {
 
     /// Phase 1 (see the module doc).
     fn collect(&mut self) {
+        // Real time: had the deadline passed before the loop came to wait (work overran)?
+        let overran = self.cfg.real_time && {
+            let now = Instant::now();
+            now > self.pacer.deadline(now)
+        };
         while let Ok(ev) = self.events.try_recv() {
             self.handle(ev);
         }
@@ -251,7 +288,8 @@ impl Sim {
             }
         }
         if self.cfg.real_time {
-            self.pacer.advance(Instant::now());
+            let late = self.pacer.advance(Instant::now());
+            self.stats.lateness.record(late, overran);
         }
     }
 

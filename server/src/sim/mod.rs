@@ -6,7 +6,8 @@
 //! 1. **collect**: take in every event (connections, parsed commands, closes). In sync mode
 //!    keep taking them in until every agent that was sent a perception has answered with
 //!    `(syn)` (agents without a robot never block); an agent silent for the sync timeout is
-//!    disconnected. In real-time mode also wait for the cycle's wall-clock deadline.
+//!    disconnected. In real-time mode also wait for the cycle's wall-clock deadline: sleep
+//!    until shortly before it, then spin (`pacing::SPIN`).
 //! 2. with `--simspark-lag` only: send the perceptions made at the end of the previous cycle
 //!    (SimSpark's order, §1.5, so an action shows two perceptions later).
 //! 3. **apply**: remove robots of closed connections, run trainer commands, build robots
@@ -45,7 +46,7 @@ use crate::config::Config;
 use crate::net::{ClientId, ClientKind, Doorbell, Event};
 use crate::world::World;
 use models::Models;
-use pacing::Pacer;
+use pacing::{Pacer, Wait};
 use percept::GsInfo;
 
 /// How often an idle server (no robots, no real time) looks at the clock.
@@ -249,8 +250,8 @@ impl Sim {
             // empty world flat out: no CPU burnt, and simulated time starts with the first
             // robot, so the same command stream gives the same perceptions on every run.
             let idle = !self.cfg.real_time && !self.has_robots();
-            let deadline = if self.cfg.real_time {
-                Some(self.pacer.deadline(now))
+            let pace = if self.cfg.real_time {
+                Some(self.pacer.wait(now))
             } else {
                 None
             };
@@ -259,26 +260,23 @@ impl Sim {
             } else {
                 None
             };
-            let until = match (sync_expiry, deadline) {
+            let until = match (sync_expiry, pace) {
                 _ if idle => now + IDLE_POLL,
-                (None, None) => break,
-                (None, Some(d)) if now >= d => break,
-                (None, Some(d)) => d,
+                (None, None | Some(Wait::Go)) => break,
+                // The last stretch before the deadline: spin (taking in events) rather than
+                // trust a wake-up to be on time (pacing::SPIN).
+                (None, Some(Wait::Spin)) => {
+                    self.drain();
+                    std::hint::spin_loop();
+                    continue;
+                }
+                (None, Some(Wait::Sleep(t))) => t,
                 (Some(e), _) => e,
             };
             let wait = until.saturating_duration_since(now);
             if let Some(bell) = self.bell.clone() {
                 bell.wait(wait);
-                loop {
-                    match self.events.try_recv() {
-                        Ok(ev) => self.handle(ev),
-                        Err(TryRecvError::Empty) => break,
-                        Err(TryRecvError::Disconnected) => {
-                            self.stop = true;
-                            break;
-                        }
-                    }
-                }
+                self.drain();
                 continue;
             }
             match self.events.recv_timeout(wait) {
@@ -290,6 +288,20 @@ impl Sim {
         if self.cfg.real_time {
             let late = self.pacer.advance(Instant::now());
             self.stats.lateness.record(late, overran);
+        }
+    }
+
+    /// Takes in every event already there.
+    fn drain(&mut self) {
+        loop {
+            match self.events.try_recv() {
+                Ok(ev) => self.handle(ev),
+                Err(TryRecvError::Empty) => break,
+                Err(TryRecvError::Disconnected) => {
+                    self.stop = true;
+                    break;
+                }
+            }
         }
     }
 

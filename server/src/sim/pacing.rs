@@ -12,6 +12,22 @@ use std::time::{Duration, Instant};
 pub const PERIOD: Duration = Duration::from_millis(20);
 /// The most the schedule may lag behind wall time before it is reset.
 pub const MAX_BACKLOG: Duration = Duration::from_millis(200);
+/// How long before a deadline the loop stops sleeping and spins: a timed wake-up on the
+/// development machine (a 2-core VM under load) comes 0.1-0.2 ms late at the median and
+/// about 0.5 ms late at the 99th percentile, a spin starts the cycle within microseconds.
+/// Costs up to this much CPU per cycle (5 % of a core at 50 cycles/s).
+pub const SPIN: Duration = Duration::from_millis(1);
+
+/// What the loop should do about the current deadline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Wait {
+    /// The deadline has come: start the cycle.
+    Go,
+    /// Within [`SPIN`] of the deadline: spin.
+    Spin,
+    /// Sleep until this instant ([`SPIN`] before the deadline), then ask again.
+    Sleep(Instant),
+}
 
 /// The schedule of cycle deadlines.
 #[derive(Debug, Default)]
@@ -28,6 +44,18 @@ impl Pacer {
     /// When the current cycle may start; the first cycle after a (re)start may start now.
     pub fn deadline(&mut self, now: Instant) -> Instant {
         *self.next.get_or_insert(now)
+    }
+
+    /// Whether the cycle may start at `now`, the loop should spin, or sleep first.
+    pub fn wait(&mut self, now: Instant) -> Wait {
+        let d = self.deadline(now);
+        if now >= d {
+            Wait::Go
+        } else if now + SPIN >= d {
+            Wait::Spin
+        } else {
+            Wait::Sleep(d - SPIN)
+        }
     }
 
     /// Moves to the next cycle's deadline; returns how late the cycle starting `now` is
@@ -212,6 +240,24 @@ mod tests {
         let late = t0 + Duration::from_secs(2);
         p.advance(late);
         assert_eq!(p.deadline(late), late);
+    }
+
+    #[test]
+    fn sleep_then_spin_then_go() {
+        let t0 = Instant::now();
+        let mut p = Pacer::new();
+        assert_eq!(p.wait(t0), Wait::Go);
+        p.advance(t0);
+        let d = t0 + PERIOD;
+        assert_eq!(p.wait(t0), Wait::Sleep(d - SPIN));
+        assert_eq!(
+            p.wait(d - SPIN - Duration::from_micros(1)),
+            Wait::Sleep(d - SPIN)
+        );
+        assert_eq!(p.wait(d - SPIN), Wait::Spin);
+        assert_eq!(p.wait(d - Duration::from_micros(1)), Wait::Spin);
+        assert_eq!(p.wait(d), Wait::Go);
+        assert_eq!(p.wait(d + PERIOD), Wait::Go);
     }
 
     #[test]

@@ -213,7 +213,8 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum CliCommand {
     /// Benchmark: start this binary in --train mode against raw TCP agents and report
-    /// cycles/s and server CPU time per cycle, next to the bare physics step rate.
+    /// cycles/s and server CPU time per cycle, next to the bare physics step rate; with
+    /// --real-time, the cycle start lateness of the real-time loop instead.
     Bench(crate::bench::BenchArgs),
     /// Serve a recorded game log on the monitor port (pause, step and seek by commands).
     Replay(crate::replay::ReplayArgs),

@@ -5,7 +5,8 @@
 //! loop's cycle start lateness ([`crate::sim::Lateness`]) is restarted and measured for
 //! `--seconds` of wall time; vision is on, as always. Prints per case: cycles per wall second,
 //! perceptions per second reaching agent 0, lateness p50/p99/max, the cycles 2 ms late or
-//! more, and the simulation thread's CPU per cycle; the load average before and after.
+//! more, the simulation thread's CPU per cycle and the CPU time the hypervisor stole
+//! (`/proc/stat`); the load average before and after.
 
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::sync::Arc;
@@ -56,6 +57,19 @@ fn load_average() -> String {
         .unwrap_or_else(|_| "?".into())
 }
 
+/// Time stolen from this VM's CPUs by the hypervisor so far (`/proc/stat`'s steal, all
+/// CPUs summed), ns; 0 if unreadable (not a VM, or no such field).
+fn steal_ns() -> u64 {
+    std::fs::read_to_string("/proc/stat")
+        .ok()
+        .and_then(|t| {
+            let line = t.lines().next()?.to_owned();
+            // cpu user nice system idle iowait irq softirq steal ...
+            line.split_whitespace().nth(8)?.parse::<u64>().ok()
+        })
+        .map_or(0, |ticks| ticks * 10_000_000)
+}
+
 /// What one real-time run measured.
 struct RealTime {
     /// Cycles run in the window.
@@ -68,6 +82,8 @@ struct RealTime {
     lateness: Lateness,
     /// CPU time of the simulation thread in the window, ns.
     sim_cpu_ns: u64,
+    /// CPU time stolen by the hypervisor in the window (all CPUs), ns.
+    steal_ns: u64,
 }
 
 impl RealTime {
@@ -78,7 +94,8 @@ impl RealTime {
         format!(
             "{:.1} cycles/s over {:.1} s ({:.1} perceptions/s to agent 0); cycle start lateness \
              p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms; {} of {} cycles 2 ms late or more \
-             ({} of them overran; p99 target {}); simulation thread CPU {:.2} ms/cycle",
+             ({} of them overran; p99 target {}); simulation thread CPU {:.2} ms/cycle; \
+             vCPU steal {:.0} ms",
             self.cycles as f64 / s,
             s,
             self.perceptions as f64 / s,
@@ -93,7 +110,8 @@ impl RealTime {
             } else {
                 "missed"
             },
-            self.sim_cpu_ns as f64 * 1e-6 / self.cycles.max(1) as f64
+            self.sim_cpu_ns as f64 * 1e-6 / self.cycles.max(1) as f64,
+            self.steal_ns as f64 * 1e-6
         )
     }
 }
@@ -190,7 +208,7 @@ fn measure(n: usize, seconds: f64, robot_type: u8, game: bool) -> Result<RealTim
     server.runtime.shutdown_background();
     let (agents, r) = measured?;
     agents.join();
-    let perceptions = r?;
+    let (perceptions, steal_ns) = r?;
     let (stats, window, end, cpu_end) =
         joined.map_err(|_| BenchError::Server("the simulation thread panicked".into()))?;
     let w = window.ok_or_else(|| BenchError::Server("the window never started".into()))?;
@@ -200,16 +218,18 @@ fn measure(n: usize, seconds: f64, robot_type: u8, game: bool) -> Result<RealTim
         perceptions,
         lateness: stats.lateness,
         sim_cpu_ns: cpu_end.saturating_sub(w.cpu_ns),
+        steal_ns,
     })
 }
 
-/// Warms up, measures for `seconds` and returns the perceptions agent 0 received meanwhile.
+/// Warms up, measures for `seconds` and returns the perceptions agent 0 received meanwhile
+/// and the CPU time the hypervisor stole meanwhile, ns.
 fn window(
     server: &InProcess,
     agents: &Agents,
     seconds: f64,
     game: bool,
-) -> Result<u64, BenchError> {
+) -> Result<(u64, u64), BenchError> {
     // The trainer connection stays open for the run and is read, as a monitor would (so the
     // monitor feed is built and sent every other cycle, not skipped on a full queue); the
     // reader ends when the server closes the connection.
@@ -222,8 +242,11 @@ fn window(
         None
     };
     agents.wait_for(agents.perceptions() + WARMUP)?;
-    let p0 = agents.perceptions();
+    let (p0, steal0) = (agents.perceptions(), steal_ns());
     server.control.mark.store(true, Ordering::Release);
     std::thread::sleep(Duration::from_secs_f64(seconds));
-    Ok(agents.perceptions().saturating_sub(p0))
+    Ok((
+        agents.perceptions().saturating_sub(p0),
+        steal_ns().saturating_sub(steal0),
+    ))
 }

@@ -80,6 +80,8 @@ struct RealTime {
     perceptions: u64,
     /// Cycle start lateness in the window.
     lateness: Lateness,
+    /// Wall time of each cycle's work in the window.
+    work: Lateness,
     /// CPU time of the simulation thread in the window, ns.
     sim_cpu_ns: u64,
     /// CPU time stolen by the hypervisor in the window (all CPUs), ns.
@@ -95,7 +97,7 @@ impl RealTime {
             "{:.1} cycles/s over {:.1} s ({:.1} perceptions/s to agent 0); cycle start lateness \
              p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms; {} of {} cycles 2 ms late or more \
              ({} of them overran; p99 target {}); simulation thread CPU {:.2} ms/cycle; \
-             vCPU steal {:.0} ms",
+             cycle work p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms; vCPU steal {:.0} ms",
             self.cycles as f64 / s,
             s,
             self.perceptions as f64 / s,
@@ -111,6 +113,9 @@ impl RealTime {
                 "missed"
             },
             self.sim_cpu_ns as f64 * 1e-6 / self.cycles.max(1) as f64,
+            ms(self.work.percentile(0.5)),
+            ms(self.work.percentile(0.99)),
+            ms(self.work.max()),
             self.steal_ns as f64 * 1e-6
         )
     }
@@ -217,6 +222,7 @@ fn measure(n: usize, seconds: f64, robot_type: u8, game: bool) -> Result<RealTim
         wall: end.saturating_duration_since(w.start),
         perceptions,
         lateness: stats.lateness,
+        work: stats.work,
         sim_cpu_ns: cpu_end.saturating_sub(w.cpu_ns),
         steal_ns,
     })

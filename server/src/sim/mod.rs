@@ -99,6 +99,9 @@ pub struct SimStats {
     pub sync_timeouts: u64,
     /// Real-time mode: how late each cycle started against its schedule (empty otherwise).
     pub lateness: Lateness,
+    /// Real-time mode: wall time of each cycle's work, from its start to the end of its
+    /// monitor feed (the same histogram; its overrun count is unused).
+    pub work: Lateness,
 }
 
 /// The simulation: world, agents, time.
@@ -187,9 +190,10 @@ impl Sim {
         &self.stats
     }
 
-    /// Forgets the cycle start lateness recorded so far (e.g. a warm-up's).
+    /// Forgets the cycle start lateness and work times recorded so far (e.g. a warm-up's).
     pub fn restart_lateness(&mut self) {
         self.stats.lateness = Lateness::new();
+        self.stats.work = Lateness::new();
     }
 
     /// One cycle (see the module doc); false once the simulation should stop.
@@ -199,6 +203,7 @@ impl Sim {
             return false;
         }
         let now = Instant::now();
+        let start = now;
         if self.cfg.simspark_lag {
             for a in self.agents.values_mut() {
                 if let Some(m) = a.held.take() {
@@ -212,6 +217,9 @@ impl Sim {
         self.stats.cycles += 1;
         self.sense();
         self.feed_cycle();
+        if self.cfg.real_time {
+            self.stats.work.record(start.elapsed(), false);
+        }
         true
     }
 

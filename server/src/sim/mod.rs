@@ -271,6 +271,8 @@ impl Sim {
             let until = match (sync_expiry, pace) {
                 _ if idle => now + IDLE_POLL,
                 (None, None | Some(Wait::Go)) => break,
+                // Nobody to be punctual for: an idle real-time server does not spin.
+                (None, Some(Wait::Spin)) if !self.has_robots() => self.pacer.deadline(now),
                 // The last stretch before the deadline: spin (taking in events) rather than
                 // trust a wake-up to be on time (pacing::SPIN).
                 (None, Some(Wait::Spin)) => {

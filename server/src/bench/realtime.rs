@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use super::{Agents, BenchArgs, BenchError, WARMUP, play_on, thread_cpu_ns};
 use crate::config::Config;
 use crate::net::{Doorbell, Listeners};
-use crate::sim::{Lateness, Sim, SimConfig};
+use crate::sim::{Lateness, PHASE_NAMES, Phases, Sim, SimConfig};
 use crate::world::World;
 
 /// The lateness the target allows at the 99th percentile.
@@ -41,9 +41,11 @@ pub(super) fn run(args: &BenchArgs) -> Result<(), BenchError> {
         let n = n.max(1);
         let r = measure(n, seconds, robot_type, false)?;
         println!("{n:>3} agents: {}", r.describe());
+        println!("     phases, mean/max ms: {}", r.describe_phases());
         if args.game {
             let g = measure(n, seconds, robot_type, true)?;
             println!("{n:>3} agents, game in play (types 0-4): {}", g.describe());
+            println!("     phases, mean/max ms: {}", g.describe_phases());
         }
     }
     println!("load average after: {}", load_average());
@@ -82,6 +84,8 @@ struct RealTime {
     lateness: Lateness,
     /// Wall time of each cycle's work in the window.
     work: Lateness,
+    /// The same per phase.
+    phases: Phases,
     /// CPU time of the simulation thread in the window, ns.
     sim_cpu_ns: u64,
     /// CPU time stolen by the hypervisor in the window (all CPUs), ns.
@@ -89,6 +93,23 @@ struct RealTime {
 }
 
 impl RealTime {
+    /// Mean and maximum wall time of each phase, ms.
+    fn describe_phases(&self) -> String {
+        let ms = |d: Duration| d.as_secs_f64() * 1e3;
+        PHASE_NAMES
+            .iter()
+            .enumerate()
+            .map(|(i, name)| {
+                format!(
+                    "{name} {:.2}/{:.2}",
+                    ms(self.phases.mean(i)),
+                    ms(self.phases.max[i])
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     fn describe(&self) -> String {
         let s = self.wall.as_secs_f64().max(1e-9);
         let ms = |d: Duration| d.as_secs_f64() * 1e3;
@@ -223,6 +244,7 @@ fn measure(n: usize, seconds: f64, robot_type: u8, game: bool) -> Result<RealTim
         perceptions,
         lateness: stats.lateness,
         work: stats.work,
+        phases: stats.phases,
         sim_cpu_ns: cpu_end.saturating_sub(w.cpu_ns),
         steal_ns,
     })

@@ -40,7 +40,7 @@ use spark_protocol::trainer::TrainerCommand;
 use tracing::{debug, info, warn};
 
 pub use agent::{Agent, WARNING_LIMIT};
-pub use pacing::Lateness;
+pub use pacing::{Lateness, PHASE_NAMES, Phases};
 
 use crate::config::Config;
 use crate::net::{ClientId, ClientKind, Doorbell, Event};
@@ -102,6 +102,8 @@ pub struct SimStats {
     /// Real-time mode: wall time of each cycle's work, from its start to the end of its
     /// monitor feed (the same histogram; its overrun count is unused).
     pub work: Lateness,
+    /// Real-time mode: the same work per phase (mean and maximum).
+    pub phases: Phases,
 }
 
 /// The simulation: world, agents, time.
@@ -194,6 +196,7 @@ impl Sim {
     pub fn restart_lateness(&mut self) {
         self.stats.lateness = Lateness::new();
         self.stats.work = Lateness::new();
+        self.stats.phases = Phases::default();
     }
 
     /// One cycle (see the module doc); false once the simulation should stop.
@@ -203,7 +206,6 @@ impl Sim {
             return false;
         }
         let now = Instant::now();
-        let start = now;
         if self.cfg.simspark_lag {
             for a in self.agents.values_mut() {
                 if let Some(m) = a.held.take() {
@@ -212,13 +214,21 @@ impl Sim {
             }
         }
         self.apply();
+        let stepped = Instant::now();
         self.world.step();
+        let refereed = Instant::now();
         self.referee();
         self.stats.cycles += 1;
+        let sensed = Instant::now();
         self.sense();
+        let fed = Instant::now();
         self.feed_cycle();
         if self.cfg.real_time {
-            self.stats.work.record(start.elapsed(), false);
+            let end = Instant::now();
+            self.stats.work.record(end - now, false);
+            self.stats
+                .phases
+                .record(&[now, stepped, refereed, sensed, fed, end]);
         }
         true
     }

@@ -222,6 +222,41 @@ impl Lateness {
     }
 }
 
+/// The phases of a cycle's work timed by [`Phases`], in order.
+pub const PHASE_NAMES: [&str; 5] = ["apply", "step", "referee", "sense", "feed"];
+
+/// Wall time of each phase of the cycle's work (real-time mode): sum and maximum per phase,
+/// in the order of [`PHASE_NAMES`].
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Phases {
+    /// Summed over the cycles recorded.
+    pub total: [Duration; 5],
+    /// The longest one.
+    pub max: [Duration; 5],
+    /// Cycles recorded.
+    pub cycles: u64,
+}
+
+impl Phases {
+    /// Records one cycle from the instants at the start of each phase and the end of the last.
+    pub fn record(&mut self, marks: &[Instant; 6]) {
+        for (i, w) in marks.windows(2).enumerate() {
+            let d = w[1].saturating_duration_since(w[0]);
+            self.total[i] += d;
+            self.max[i] = self.max[i].max(d);
+        }
+        self.cycles += 1;
+    }
+
+    /// Mean wall time of phase `i` (zero if none recorded or out of range).
+    pub fn mean(&self, i: usize) -> Duration {
+        match (self.total.get(i), u32::try_from(self.cycles)) {
+            (Some(t), Ok(n)) if n > 0 => *t / n,
+            _ => Duration::ZERO,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -240,6 +275,22 @@ mod tests {
         let late = t0 + Duration::from_secs(2);
         p.advance(late);
         assert_eq!(p.deadline(late), late);
+    }
+
+    #[test]
+    fn phases_sum_and_max() {
+        let t0 = Instant::now();
+        let ms = Duration::from_millis;
+        let mut p = Phases::default();
+        let at = |v: [u64; 6]| v.map(|m| t0 + ms(m));
+        p.record(&at([0, 1, 5, 5, 7, 8]));
+        p.record(&at([0, 3, 6, 6, 7, 8]));
+        assert_eq!(p.cycles, 2);
+        assert_eq!(p.max, [ms(3), ms(4), ms(0), ms(2), ms(1)]);
+        assert_eq!(p.mean(0), ms(2));
+        assert_eq!(p.mean(1), Duration::from_micros(3_500));
+        assert_eq!(p.mean(9), Duration::ZERO);
+        assert_eq!(Phases::default().mean(0), Duration::ZERO);
     }
 
     #[test]

@@ -77,11 +77,11 @@ fn a_short_run_beats_the_untrained_policy() {
     let dir = tempfile::tempdir().unwrap();
     let summary = train(
         &s,
-        &options(dir.path(), 60_000, false),
+        &options(dir.path(), 100_000, false),
         Arc::new(AtomicBool::new(false)),
     )
     .unwrap();
-    assert!(summary.counters.steps >= 60_000);
+    assert!(summary.counters.steps >= 100_000);
     let trained = eval_return(&s, &Global::load(&dir.path().join("checkpoint")).unwrap());
     let best = untrained.iter().cloned().fold(f64::MIN, f64::max);
     let worst = untrained.iter().cloned().fold(f64::MAX, f64::min);

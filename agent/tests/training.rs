@@ -69,10 +69,7 @@ fn a_short_run_beats_the_untrained_policy() {
     // (evaluation itself is deterministic: exact sync, no noise, the policy's mean).
     let untrained: Vec<f64> = [1i64, 2, 3]
         .iter()
-        .map(|&seed| {
-            tch::manual_seed(seed);
-            eval_return(&s, &Global::new(shape, s.a3c).unwrap())
-        })
+        .map(|&seed| eval_return(&s, &Global::seeded(shape, s.a3c, seed).unwrap()))
         .collect();
     let dir = tempfile::tempdir().unwrap();
     let summary = train(

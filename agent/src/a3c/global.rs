@@ -43,7 +43,18 @@ pub struct Global {
 impl Global {
     /// A fresh global model.
     pub fn new(shape: ModelShape, config: A3cConfig) -> Result<Global, TchError> {
-        let model = ActorCritic::new(shape, config.initial_log_std);
+        Global::with_model(ActorCritic::new(shape, config.initial_log_std), config)
+    }
+
+    /// A fresh global model whose weights depend only on `seed`.
+    pub fn seeded(shape: ModelShape, config: A3cConfig, seed: i64) -> Result<Global, TchError> {
+        Global::with_model(
+            ActorCritic::seeded(shape, config.initial_log_std, seed),
+            config,
+        )
+    }
+
+    fn with_model(model: ActorCritic, config: A3cConfig) -> Result<Global, TchError> {
         let optimizer = nn::Adam::default().build(&model.vs, config.learning_rate)?;
         let mut variables: Vec<(String, Tensor)> = model.vs.variables().into_iter().collect();
         variables.sort_by(|a, b| a.0.cmp(&b.0));

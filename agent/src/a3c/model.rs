@@ -56,10 +56,25 @@ fn mlp(p: &nn::Path<'_>, input: i64, hidden: i64) -> nn::Sequential {
         .add_fn(|x| x.relu())
 }
 
+/// Serialises every draw from tch's process-wide generator made here, so a seeded model is
+/// the same whatever other threads (other runs, tests) build at the same time.
+static GENERATOR: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 impl ActorCritic {
-    /// A new model with freshly initialised weights (from tch's generator: seed it with
-    /// `tch::manual_seed` for reproducible weights) on the CPU.
+    /// A new model with freshly initialised weights on the CPU.
     pub fn new(shape: ModelShape, initial_log_std: f64) -> ActorCritic {
+        let _generator = GENERATOR.lock().unwrap_or_else(|p| p.into_inner());
+        ActorCritic::build(shape, initial_log_std)
+    }
+
+    /// A new model whose weights depend only on `seed`.
+    pub fn seeded(shape: ModelShape, initial_log_std: f64, seed: i64) -> ActorCritic {
+        let _generator = GENERATOR.lock().unwrap_or_else(|p| p.into_inner());
+        tch::manual_seed(seed);
+        ActorCritic::build(shape, initial_log_std)
+    }
+
+    fn build(shape: ModelShape, initial_log_std: f64) -> ActorCritic {
         let vs = nn::VarStore::new(tch::Device::Cpu);
         let root = vs.root();
         let actor = mlp(&(&root / "actor"), shape.observation, shape.hidden);

@@ -123,8 +123,7 @@ pub fn train(
         );
         g
     } else {
-        tch::manual_seed(settings.seed as i64);
-        Global::new(shape, settings.a3c)?
+        Global::seeded(shape, settings.a3c, settings.seed as i64)?
     };
     settings.save(&options.out).map_err(TrainError::Setup)?;
     let log_path = options.out.join("progress.csv");

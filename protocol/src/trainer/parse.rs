@@ -24,14 +24,16 @@ pub fn commands_of(doc: &Document<'_>) -> Vec<Result<TrainerCommand, ParseError>
     doc.roots().map(command).collect()
 }
 
+/// The bare-atom name of a command `(name ...)` (trainer and replay commands alike).
+pub(super) fn command_name<'a>(e: Expr<'_, 'a>) -> Result<&'a str, ParseError> {
+    e.head()
+        .filter(|_| e.items().next().is_some_and(|h| !h.is_quoted()))
+        .ok_or_else(|| e.expected("a command (name ...)"))
+}
+
 /// The one place commands are told apart by name.
 pub(super) fn command(e: Expr<'_, '_>) -> Result<TrainerCommand, ParseError> {
-    let Some(name) = e
-        .head()
-        .filter(|_| e.items().next().is_some_and(|h| !h.is_quoted()))
-    else {
-        return Err(e.expected("a command (name ...)"));
-    };
+    let name = command_name(e)?;
     Ok(match name {
         "kickOff" => TrainerCommand::KickOff(team(single(e, "team Left, Right or None")?)?),
         "playMode" => {

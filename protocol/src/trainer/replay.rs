@@ -82,12 +82,7 @@ pub fn parse_replay_commands(
 }
 
 fn command(e: Expr<'_, '_>) -> Result<ReplayCommand, ParseError> {
-    let Some(name) = e
-        .head()
-        .filter(|_| e.items().next().is_some_and(|h| !h.is_quoted()))
-    else {
-        return Err(e.expected("a command (name ...)"));
-    };
+    let name = super::parse::command_name(e)?;
     Ok(match name {
         "pause" => bare(e, ReplayCommand::Pause)?,
         "play" => bare(e, ReplayCommand::Play)?,

@@ -339,11 +339,14 @@ impl Env {
     /// Applies an action (one value in [-1, 1] per learned joint) for one cycle.
     pub fn step(&mut self, action: &[f32]) -> Result<Step, EnvError> {
         let state = self.state.take().ok_or(EnvError::NotReset)?;
-        let current = self.reference.frame(self.start, self.k).clone();
-        let next = self.reference.frame(self.start, self.k + 1).clone();
+        // A handle on the shared reference, so its frames are borrowed, not copied, while
+        // `self` is mutated.
+        let reference = Arc::clone(&self.reference);
+        let current = reference.frame(self.start, self.k);
+        let next = reference.frame(self.start, self.k + 1);
         let v = self
             .controller
-            .velocities(&state.angles, &next, &current, action);
+            .velocities(&state.angles, next, current, action);
         let (p, wire) = self.exchange(&v)?;
         let s = Sensed::read(&p, &self.joints, Some(&state)).inspect_err(|_| {
             self.session = None;
@@ -352,7 +355,7 @@ impl Env {
         let model = &self.reference.model;
         let features = PoseFeatures::of(model, &s.torso, &s.angles);
         let rewards = &self.config.rewards;
-        let parts = rewards.reward(&s, &features, &next, &self.reference.active);
+        let parts = rewards.reward(&s, &features, next, &reference.active);
         let fallen = rewards.fallen(&s);
         let clip_over = !self.reference.looping && self.start + self.k + 1 >= self.reference.len();
         let truncated = !fallen && (self.k >= self.config.max_steps || clip_over);

@@ -7,13 +7,15 @@
 //! [`Perception::parse`](super::Perception::parse) falls back to the general decoder, which
 //! accepts any whitespace and field order and reports errors with offsets. Both must agree on
 //! every canonical message; a property test checks that.
+//!
+//! The parser is a byte cursor rather than a chain of `&str` slices: each step checks one
+//! expected piece and moves an index, so the fixed parts of the layout cost a compare each.
 
-use nom::bytes::complete::take_till1;
-use nom::{IResult, Parser};
 use smol_str::SmolStr;
 
 use crate::PlayMode;
 use crate::number::{parse_decimal_prefix, parse_f64};
+use crate::sexp::is_atom_byte;
 
 use super::perception::{
     ForceResistance, GameState, Hear, HingeJoint, Percept, Side, Speaker, UniversalJoint,
@@ -21,299 +23,346 @@ use super::perception::{
 };
 use super::vision::{Polar, Seen, SeenPlayer, Vision};
 
-/// The parser gives up with `None` at the first deviation; no error detail is needed here.
-type Step<'a, T> = Option<(&'a str, T)>;
-
-/// A fixed piece of SimSpark's layout, such as `") (ax "`.
-#[inline(always)]
-fn lit<'a>(input: &'a str, text: &'static str) -> Option<&'a str> {
-    input.strip_prefix(text)
+/// A position in the message. Every method returns `None` at the first deviation from the
+/// canonical layout; no error detail is needed, the general decoder reports it.
+struct Cursor<'a> {
+    src: &'a str,
+    pos: usize,
 }
 
-/// An atom: bytes up to a space, a parenthesis or a quote. The scan runs over bytes; every
-/// delimiter is ASCII, so the split always falls on a character boundary of the `str`.
-#[inline(always)]
-fn word(input: &str) -> Step<'_, &str> {
-    let parsed: IResult<&[u8], &[u8]> =
-        take_till1(|b: u8| matches!(b, b' ' | b'(' | b')' | b'"' | b'\t' | b'\n' | b'\r' | 0))
-            .parse(input.as_bytes());
-    let (_, bytes) = parsed.ok()?;
-    let (word, rest) = input.split_at_checked(bytes.len())?;
-    Some((rest, word))
-}
+impl<'a> Cursor<'a> {
+    #[inline(always)]
+    fn rest(&self) -> &'a [u8] {
+        self.src.as_bytes().get(self.pos..).unwrap_or_default()
+    }
 
-/// A number ended by a delimiter. SimSpark's own `%.2f` numbers (`[-]digits.dd`, nearly every
-/// number a perception holds) are read in one tight pass; anything else (an exponent, more
-/// decimals) is cut out as an atom and fully parsed.
-fn number(input: &str) -> Step<'_, f64> {
-    let bytes = input.as_bytes();
-    let negative = bytes.first() == Some(&b'-');
-    let start = usize::from(negative);
-    let mut i = start;
-    let mut whole: u64 = 0;
-    while let Some(&b) = bytes.get(i) {
-        let digit = b.wrapping_sub(b'0');
-        if digit > 9 {
-            break;
-        }
-        whole = whole * 10 + u64::from(digit);
-        i += 1;
-        if i - start > 13 {
-            return number_slow(input);
+    #[inline(always)]
+    fn at_end(&self) -> bool {
+        self.pos >= self.src.len()
+    }
+
+    /// Whether the next byte is `b` (without taking it).
+    #[inline(always)]
+    fn peek_is(&self, b: u8) -> bool {
+        self.src.as_bytes().get(self.pos) == Some(&b)
+    }
+
+    /// Takes the byte `b`.
+    #[inline(always)]
+    fn byte(&mut self, b: u8) -> Option<()> {
+        if self.peek_is(b) {
+            self.pos += 1;
+            Some(())
+        } else {
+            None
         }
     }
-    if i > start {
-        if let (Some(b'.'), Some(&d1), Some(&d2)) =
-            (bytes.get(i), bytes.get(i + 1), bytes.get(i + 2))
-        {
+
+    /// Takes a fixed piece of SimSpark's layout, such as `") (ax "`.
+    #[inline(always)]
+    fn lit(&mut self, text: &'static [u8]) -> Option<()> {
+        if self.rest().starts_with(text) {
+            self.pos += text.len();
+            Some(())
+        } else {
+            None
+        }
+    }
+
+    /// Takes `text` if it comes next and says whether it did.
+    #[inline(always)]
+    fn eat(&mut self, text: &'static [u8]) -> bool {
+        self.lit(text).is_some()
+    }
+
+    /// An atom: the bytes up to a separator or delimiter, by the s-expression parser's rule.
+    /// Delimiters are ASCII, so both ends fall on character boundaries of the `str`.
+    #[inline(always)]
+    fn word(&mut self) -> Option<&'a str> {
+        let bytes = self.src.as_bytes();
+        let start = self.pos;
+        let mut end = start;
+        while let Some(&b) = bytes.get(end) {
+            if !is_atom_byte(b) {
+                break;
+            }
+            end += 1;
+        }
+        if end == start {
+            return None;
+        }
+        self.pos = end;
+        self.src.get(start..end)
+    }
+
+    /// A name kept in the percept.
+    #[inline(always)]
+    fn name(&mut self) -> Option<SmolStr> {
+        self.word().map(SmolStr::new)
+    }
+
+    /// A number followed by a space or `)` (not taken). SimSpark's own `%.2f` numbers
+    /// (`[-]digits.dd`, nearly every number a perception holds) are read from one 8-byte word
+    /// without a loop or a data-dependent branch; anything else (an exponent, more decimals,
+    /// the last few bytes of the message) takes the byte-by-byte path.
+    #[inline(always)]
+    fn number(&mut self) -> Option<f64> {
+        let bytes = self.src.as_bytes();
+        let negative = self.peek_is(b'-');
+        let start = self.pos + usize::from(negative);
+        let mut i = start;
+        let mut whole: u64 = 0;
+        while let Some(&b) = bytes.get(i) {
+            let digit = b.wrapping_sub(b'0');
+            if digit > 9 {
+                break;
+            }
+            // Wrapping: a run too long to be exact is refused below, never overflows.
+            whole = whole.wrapping_mul(10).wrapping_add(u64::from(digit));
+            i += 1;
+        }
+        let int_digits = i - start;
+        if let Some(&[b'.', d1, d2, b' ' | b')']) = bytes.get(i..i + 4) {
             let (d1, d2) = (d1.wrapping_sub(b'0'), d2.wrapping_sub(b'0'));
-            if d1 <= 9 && d2 <= 9 && matches!(bytes.get(i + 3), Some(b' ' | b')') | None) {
-                // Exact integers over an exact power of ten: the correctly rounded value, as
-                // `parse_f64` computes it.
+            if (1..=13).contains(&int_digits) && d1 <= 9 && d2 <= 9 {
+                // At most 15 digits over an exact power of ten: the correctly rounded value,
+                // as `parse_f64` computes it.
                 let cents = whole * 100 + u64::from(d1) * 10 + u64::from(d2);
                 let value = cents as f64 / 100.0;
-                let rest = input.get(i + 3..)?;
-                return Some((rest, if negative { -value } else { value }));
+                self.pos = i + 3;
+                return Some(if negative { -value } else { value });
             }
         }
+        self.number_slow()
     }
-    number_slow(input)
-}
 
-fn number_slow(input: &str) -> Step<'_, f64> {
-    if let Some((value, len)) = parse_decimal_prefix(input.as_bytes()) {
-        if matches!(input.as_bytes().get(len), Some(b' ' | b')') | None) {
-            return Some((input.get(len..)?, value));
+    #[cold]
+    fn number_slow(&mut self) -> Option<f64> {
+        let rest = self.rest();
+        if let Some((value, len)) = parse_decimal_prefix(rest) {
+            if matches!(rest.get(len), Some(b' ' | b')')) {
+                self.pos += len;
+                return Some(value);
+            }
         }
+        parse_f64(self.word()?)
     }
-    let (rest, text) = word(input)?;
-    Some((rest, parse_f64(text)?))
-}
 
-fn integer(input: &str) -> Step<'_, i64> {
-    let (rest, value) = number(input)?;
-    (value.fract() == 0.0 && value.abs() <= 9.0e15).then_some((rest, value as i64))
-}
+    fn integer(&mut self) -> Option<i64> {
+        let value = self.number()?;
+        (value.fract() == 0.0 && value.abs() <= 9.0e15).then_some(value as i64)
+    }
 
-/// `X Y Z` separated by single spaces.
-#[inline(always)]
-fn vector3(input: &str) -> Step<'_, [f64; 3]> {
-    let (input, x) = number(input)?;
-    let (input, y) = number(lit(input, " ")?)?;
-    let (input, z) = number(lit(input, " ")?)?;
-    Some((input, [x, y, z]))
-}
+    /// `X Y Z` separated by single spaces.
+    #[inline(always)]
+    fn vector3(&mut self) -> Option<[f64; 3]> {
+        let x = self.number()?;
+        self.byte(b' ')?;
+        let y = self.number()?;
+        self.byte(b' ')?;
+        let z = self.number()?;
+        Some([x, y, z])
+    }
 
-/// `(pol D H V)`.
-#[inline(always)]
-fn polar(input: &str) -> Step<'_, Polar> {
-    let (input, [distance, horizontal, vertical]) = vector3(lit(input, "(pol ")?)?;
-    Some((
-        lit(input, ")")?,
-        Polar {
+    /// `(pol D H V)`.
+    #[inline(always)]
+    fn polar(&mut self) -> Option<Polar> {
+        self.lit(b"(pol ")?;
+        let [distance, horizontal, vertical] = self.vector3()?;
+        self.byte(b')')?;
+        Some(Polar {
             distance,
             horizontal,
             vertical,
-        },
-    ))
-}
+        })
+    }
 
-/// `(n NAME)`.
-#[inline(always)]
-fn sensor_name(input: &str) -> Step<'_, SmolStr> {
-    let (input, name) = word(lit(input, "(n ")?)?;
-    Some((lit(input, ")")?, SmolStr::new(name)))
+    /// `(n NAME)`.
+    #[inline(always)]
+    fn sensor_name(&mut self) -> Option<SmolStr> {
+        self.lit(b"(n ")?;
+        let name = self.name()?;
+        self.byte(b')')?;
+        Some(name)
+    }
 }
 
 /// Parses a whole canonical perception, or gives up.
 pub(super) fn parse(src: &str) -> Option<Vec<Percept>> {
-    let mut input = src;
+    let mut c = Cursor { src, pos: 0 };
     let mut percepts = Vec::with_capacity(32);
-    while !input.is_empty() {
-        let (rest, percept) = percept(input)?;
-        percepts.push(percept);
-        input = rest;
+    while !c.at_end() {
+        percepts.push(percept(&mut c)?);
     }
     Some(percepts)
 }
 
-fn percept(input: &str) -> Step<'_, Percept> {
-    let (input, head) = word(lit(input, "(")?)?;
-    let input = lit(input, " ")?;
-    let (input, percept) = match head {
-        "HJ" => {
-            let (input, name) = sensor_name(input)?;
-            let (input, angle) = number(lit(input, " (ax ")?)?;
-            (
-                lit(input, ")")?,
-                Percept::HingeJoint(HingeJoint { name, angle }),
-            )
-        }
+fn percept(c: &mut Cursor<'_>) -> Option<Percept> {
+    // Hinge joints are most of a Nao's percepts: tried first, by their whole opening.
+    if c.eat(b"(HJ (n ") {
+        let name = c.name()?;
+        c.lit(b") (ax ")?;
+        let angle = c.number()?;
+        c.lit(b"))")?;
+        return Some(Percept::HingeJoint(HingeJoint { name, angle }));
+    }
+    c.byte(b'(')?;
+    let head = c.word()?;
+    c.byte(b' ')?;
+    let percept = match head {
         "time" => {
-            let (input, t) = number(lit(input, "(now ")?)?;
-            (lit(input, ")")?, Percept::Time(t))
+            c.lit(b"(now ")?;
+            Percept::Time(c.number()?)
         }
-        "GS" => {
-            let (input, gs) = game_state(input)?;
-            // `game_state` consumed the closing parenthesis of `GS` itself.
-            return Some((input, Percept::GameState(gs)));
+        // `game_state`, `vision` and `hear` take the percept's closing parenthesis themselves.
+        "GS" => return game_state(c).map(Percept::GameState),
+        "See" => return vision(c).map(Percept::Vision),
+        "hear" => return hear(c).map(Percept::Hear),
+        "GYR" => {
+            let name = c.sensor_name()?;
+            c.lit(b" (rt ")?;
+            let value = c.vector3()?;
+            Percept::Gyro(Vector3Sensor { name, value })
         }
-        "GYR" | "ACC" => {
-            let (input, name) = sensor_name(input)?;
-            let key: &str = if head == "GYR" { " (rt " } else { " (a " };
-            let (input, value) = vector3(lit(input, key)?)?;
-            let sensor = Vector3Sensor { name, value };
-            let percept = if head == "GYR" {
-                Percept::Gyro(sensor)
-            } else {
-                Percept::Accelerometer(sensor)
-            };
-            (lit(input, ")")?, percept)
+        "ACC" => {
+            let name = c.sensor_name()?;
+            c.lit(b" (a ")?;
+            let value = c.vector3()?;
+            Percept::Accelerometer(Vector3Sensor { name, value })
         }
         "FRP" => {
-            let (input, name) = sensor_name(input)?;
-            let (input, point) = vector3(lit(input, " (c ")?)?;
-            let (input, force) = vector3(lit(input, ") (f ")?)?;
-            let frp = ForceResistance { name, point, force };
-            (lit(input, ")")?, Percept::ForceResistance(frp))
-        }
-        "See" => {
-            let (input, vision) = vision(input)?;
-            // `vision` consumed the closing parenthesis of `See` itself.
-            return Some((input, Percept::Vision(vision)));
-        }
-        "hear" => {
-            let (input, hear) = hear(input)?;
-            return Some((input, Percept::Hear(hear)));
+            let name = c.sensor_name()?;
+            c.lit(b" (c ")?;
+            let point = c.vector3()?;
+            c.lit(b") (f ")?;
+            let force = c.vector3()?;
+            Percept::ForceResistance(ForceResistance { name, point, force })
         }
         "UJ" => {
-            let (input, name) = sensor_name(input)?;
-            let (input, angle1) = number(lit(input, " (ax1 ")?)?;
-            let (input, angle2) = number(lit(input, ") (ax2 ")?)?;
-            let uj = UniversalJoint {
+            let name = c.sensor_name()?;
+            c.lit(b" (ax1 ")?;
+            let angle1 = c.number()?;
+            c.lit(b") (ax2 ")?;
+            let angle2 = c.number()?;
+            Percept::UniversalJoint(UniversalJoint {
                 name,
                 angle1,
                 angle2,
-            };
-            (lit(input, ")")?, Percept::UniversalJoint(uj))
+            })
         }
         _ => return None,
     };
-    Some((lit(input, ")")?, percept))
+    c.lit(b"))")?;
+    Some(percept)
 }
 
-fn game_state(mut input: &str) -> Step<'_, GameState> {
+fn game_state(c: &mut Cursor<'_>) -> Option<GameState> {
     let mut gs = GameState::default();
     let mut first = true;
     loop {
-        if let Some(rest) = lit(input, ")") {
-            return Some((rest, gs));
+        if c.byte(b')').is_some() {
+            return Some(gs);
         }
         if !first {
-            input = lit(input, " ")?;
+            c.byte(b' ')?;
         }
         first = false;
-        let (rest, key) = word(lit(input, "(")?)?;
-        let rest = lit(rest, " ")?;
-        let (rest, ()) = match key {
-            "unum" => integer(rest).map(|(r, v)| (r, gs.unum = Some(v)))?,
-            "sl" => integer(rest).map(|(r, v)| (r, gs.score_left = Some(v)))?,
-            "sr" => integer(rest).map(|(r, v)| (r, gs.score_right = Some(v)))?,
-            "t" => number(rest).map(|(r, v)| (r, gs.time = Some(v)))?,
+        c.byte(b'(')?;
+        let key = c.word()?;
+        c.byte(b' ')?;
+        match key {
+            "unum" => gs.unum = Some(c.integer()?),
+            "sl" => gs.score_left = Some(c.integer()?),
+            "sr" => gs.score_right = Some(c.integer()?),
+            "t" => gs.time = Some(c.number()?),
             "team" => {
-                let (r, side) = word(rest)?;
-                gs.team = Some(match side {
+                gs.team = Some(match c.word()? {
                     "left" => Side::Left,
                     "right" => Side::Right,
                     _ => return None,
-                });
-                (r, ())
+                })
             }
-            "pm" => {
-                let (r, mode) = word(rest)?;
-                gs.play_mode = Some(PlayMode::from_name(mode)?);
-                (r, ())
-            }
+            "pm" => gs.play_mode = Some(PlayMode::from_name(c.word()?)?),
             _ => return None,
-        };
-        input = lit(rest, ")")?;
+        }
+        c.byte(b')')?;
     }
 }
 
 /// `TEAM T self|DIR MSG)` (the labelled form; the old unlabelled one takes the general path).
-fn hear(input: &str) -> Step<'_, Hear> {
-    let (input, team) = word(input)?;
-    let (input, time) = number(lit(input, " ")?)?;
-    let (input, who) = word(lit(input, " ")?)?;
-    let speaker = match who {
+fn hear(c: &mut Cursor<'_>) -> Option<Hear> {
+    let team = c.name()?;
+    c.byte(b' ')?;
+    let time = c.number()?;
+    c.byte(b' ')?;
+    let speaker = match c.word()? {
         "self" => Speaker::Myself,
-        _ => Speaker::Direction(parse_f64(who)?),
+        who => Speaker::Direction(parse_f64(who)?),
     };
-    let (input, message) = word(lit(input, " ")?)?;
-    Some((
-        lit(input, ")")?,
-        Hear {
-            team: Some(SmolStr::new(team)),
-            time,
-            speaker,
-            message: SmolStr::new(message),
-        },
-    ))
+    c.byte(b' ')?;
+    let message = c.name()?;
+    c.byte(b')')?;
+    Some(Hear {
+        team: Some(team),
+        time,
+        speaker,
+        message,
+    })
 }
 
 /// The items of `See` up to and including its closing parenthesis.
-fn vision(mut input: &str) -> Step<'_, Vision> {
+fn vision(c: &mut Cursor<'_>) -> Option<Vision> {
     let mut items = Vec::with_capacity(24);
     let mut first = true;
     loop {
-        if let Some(rest) = lit(input, ")") {
-            return Some((rest, Vision { items }));
+        if c.byte(b')').is_some() {
+            return Some(Vision { items });
         }
         if !first {
-            input = lit(input, " ")?;
+            c.byte(b' ')?;
         }
         first = false;
-        let (rest, name) = word(lit(input, "(")?)?;
-        let rest = lit(rest, " ")?;
-        let (rest, item) = match name {
-            "P" => player(rest)?,
-            "L" => {
-                let (rest, a) = polar(rest)?;
-                let (rest, b) = polar(lit(rest, " ")?)?;
-                (rest, Seen::Line(a, b))
+        let item = if c.eat(b"(L ") {
+            let a = c.polar()?;
+            c.byte(b' ')?;
+            let b = c.polar()?;
+            Seen::Line(a, b)
+        } else if c.eat(b"(P ") {
+            player(c)?
+        } else {
+            c.byte(b'(')?;
+            let name = c.word()?;
+            if matches!(name, "P" | "L" | "mypos" | "ballpos" | "myorien" | "myorn") {
+                return None;
             }
-            "mypos" | "ballpos" | "myorien" | "myorn" => return None,
-            _ => {
-                let (rest, pol) = polar(rest)?;
-                let name = SmolStr::new(name);
-                (rest, Seen::Object { name, pol })
+            c.byte(b' ')?;
+            let pol = c.polar()?;
+            Seen::Object {
+                name: SmolStr::new(name),
+                pol,
             }
         };
         items.push(item);
-        input = lit(rest, ")")?;
+        c.byte(b')')?;
     }
 }
 
 /// `(team T) (id N) (PART (pol ..))...` up to, not including, the player's `)`.
-fn player(input: &str) -> Step<'_, Seen> {
-    let (input, team) = word(lit(input, "(team ")?)?;
-    let (mut input, id) = integer(lit(input, ") (id ")?)?;
-    input = lit(input, ")")?;
-    let mut parts = Vec::new();
-    while let Some(rest) = lit(input, " (") {
-        let (rest, part) = word(rest)?;
-        let (rest, pol) = polar(lit(rest, " ")?)?;
-        parts.push((SmolStr::new(part), pol));
-        input = lit(rest, ")")?;
+fn player(c: &mut Cursor<'_>) -> Option<Seen> {
+    c.lit(b"(team ")?;
+    let team = c.name()?;
+    c.lit(b") (id ")?;
+    let id = c.integer()?;
+    c.byte(b')')?;
+    // A Nao shows at most five parts: one allocation.
+    let mut parts = Vec::with_capacity(5);
+    while c.eat(b" (") {
+        let part = c.name()?;
+        c.byte(b' ')?;
+        parts.push((part, c.polar()?));
+        c.byte(b')')?;
     }
-    Some((
-        input,
-        Seen::Player(SeenPlayer {
-            team: SmolStr::new(team),
-            id,
-            parts,
-        }),
-    ))
+    Some(Seen::Player(SeenPlayer { team, id, parts }))
 }
 
 #[cfg(test)]
@@ -343,6 +392,9 @@ mod tests {
             "(HJ  (n hj1) (ax 1.00))",
             "(X)",
             "(hear 0.04 self a)",
+            // A vertical tab separates atoms for the s-expression parser; the fast path must
+            // not read it into a name.
+            "(HJ (n a\x0bb) (ax 1.00))",
         ] {
             assert!(parse(s).is_none(), "{s}");
         }

@@ -12,6 +12,7 @@ mod parse;
 mod write;
 
 pub use parse::MAX_DEPTH;
+pub(crate) use parse::is_atom_byte;
 pub use write::{is_plain_atom, write_message};
 
 use crate::error::{ErrorKind, Found, ParseError};

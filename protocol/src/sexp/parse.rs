@@ -38,6 +38,13 @@ const CLASS: [u8; 256] = {
     table
 };
 
+/// Whether `b` can be part of an atom (neither a separator nor a delimiter); the fast perception
+/// parser uses the same rule so that both parsers split atoms at the same bytes.
+#[inline(always)]
+pub(crate) fn is_atom_byte(b: u8) -> bool {
+    CLASS[b as usize] & DELIMITER == 0
+}
+
 fn spaces(input: &[u8]) -> IResult<&[u8], &[u8]> {
     take_while(|b: u8| CLASS[b as usize] & SPACE != 0)(input)
 }

@@ -108,11 +108,38 @@ fn second_team_is_right_and_third_refused() {
         if team == "B" {
             assert_eq!((gs.unum, gs.team), (Some(1), Some(Side::Right)));
         } else {
-            // Refused: no unum/team, but the agent keeps its robot and its perceptions.
+            // Refused: no unum/team, but the agent keeps its robot and its perceptions, and
+            // the perception says why (once).
             assert_eq!((gs.unum, gs.team), (None, None));
             assert_eq!(p.hinge_joints().count(), 22);
+            let text = p.to_string();
+            assert!(
+                text.contains("(error (init) (message \"third team"),
+                "{text}"
+            );
         }
         others.push(n);
     }
     assert!(server.log().contains("third team"), "{}", server.log());
+}
+
+#[test]
+fn out_of_range_unum_is_refused_with_an_error_in_the_next_perception() {
+    let server = Server::start(SYNC);
+    let (mut a, _) = handshake(&server, "rsg/agent/nao/nao.rsg", 12, "A");
+    let p = a.recv();
+    let gs = p.game_state().unwrap();
+    assert_eq!((gs.unum, gs.team), (None, None));
+    let text = p.to_string();
+    assert!(
+        text.contains("(error (init) (message \"uniform number 12"),
+        "{text}"
+    );
+    // Reported once; a valid init afterwards registers.
+    a.send("(init (unum 3)(teamname A))(syn)");
+    let p = a.recv();
+    assert!(!p.to_string().contains("(error"), "{p}");
+    let gs = p.game_state().unwrap();
+    assert_eq!((gs.unum, gs.team), (Some(3), Some(Side::Left)));
+    assert!(server.log().contains("init refused"), "{}", server.log());
 }

@@ -20,6 +20,9 @@ use crate::world::RobotId;
 /// garbage in a loop cannot flood the log.
 pub const WARNING_LIMIT: u32 = 20;
 
+/// Refusals reported to an agent in one perception ([`Agent::refuse`]).
+pub const ERROR_REPORTS_PER_CYCLE: usize = 4;
+
 /// A connected agent.
 #[derive(Debug)]
 pub struct Agent {
@@ -63,6 +66,9 @@ pub struct Agent {
     pub dropped: u64,
     /// Log lines written about this client.
     pub warnings: u32,
+    /// Refusals to report in the next perception (effector, why), at most
+    /// [`ERROR_REPORTS_PER_CYCLE`].
+    pub errors: Vec<(&'static str, String)>,
     /// The connection ended; the robot goes at the next apply phase.
     pub closed: bool,
     /// The message of this cycle's `say` (checked), broadcast after the apply phase.
@@ -100,11 +106,22 @@ impl Agent {
             dropping: false,
             dropped: 0,
             warnings: 0,
+            errors: Vec::new(),
             closed: false,
             say: None,
             ears: Ears::default(),
             eye: None,
             visual: None,
+        }
+    }
+
+    /// Logs a refused command like [`Agent::warn`] and reports it to the agent in its next
+    /// perception (a few per cycle: a flood of bad commands cannot grow the message).
+    pub fn refuse(&mut self, effector: &'static str, why: std::fmt::Arguments<'_>) {
+        let text = why.to_string();
+        self.warn(format_args!("{effector} refused: {text}"));
+        if self.errors.len() < ERROR_REPORTS_PER_CYCLE {
+            self.errors.push((effector, text));
         }
     }
 

@@ -102,7 +102,7 @@ impl Sim {
                                 let (x, y, yaw) = reg.place;
                                 world.place_standing(robot, x, y, yaw);
                             }
-                            Err(e) => a.warn(format_args!("init refused: {e}")),
+                            Err(e) => a.refuse("init", format_args!("{e}")),
                         }
                     }
                     Command::Beam { .. } if !beam_allowed => {

@@ -456,7 +456,12 @@ impl Sim {
             a.announce = false;
             let team = a.registration.and_then(|(s, _)| self.teams.name(s));
             let heard = a.ears.take(gs.game_time, team);
-            let message = percept::build(time, gs, heard, a.ground_truth.then_some(&torso), sense);
+            let extensions = percept::Extensions {
+                ground_truth: a.ground_truth.then_some(&torso),
+                errors: &a.errors,
+            };
+            let message = percept::build(time, gs, heard, extensions, sense);
+            a.errors.clear();
             if lag {
                 a.held = Some(message);
             } else {

@@ -1,5 +1,5 @@
 //! Assembling one agent's perception: `time`, `GS`, the ground-truth extension when enabled,
-//! then the robot's own percepts in SimSpark's order (§2.1).
+//! error reports, then the robot's own percepts in SimSpark's order (§2.1).
 
 use std::fmt::Write as _;
 
@@ -23,17 +23,25 @@ pub struct GsInfo {
     pub scores: (i64, i64),
 }
 
-/// Writes one perception message. `hear` goes right after GS (§2.1).
-///
-/// `ground_truth` is the torso pose, written as the extension predicates
-/// `(mypos X Y Z)(myorien DEG)(myquat W X Y Z)` right after GS and hear (world frame, metres, 4
-/// decimals; `myorien` is the heading of the robot's forward axis, local +y, measured
-/// counter-clockwise from world +x, as SimSpark's `myorien`).
+/// Project extensions to a perception, written right after GS and hear.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Extensions<'a> {
+    /// The torso pose, written as `(mypos X Y Z)(myorien DEG)(myquat W X Y Z)` (world frame,
+    /// metres, 4 decimals; `myorien` is the heading of the robot's forward axis, local +y,
+    /// measured counter-clockwise from world +x, as SimSpark's `myorien`).
+    pub ground_truth: Option<&'a Isometry3<f64>>,
+    /// Commands of this agent the server refused since its last perception, each written as
+    /// `(error (EFFECTOR) (message "WHY"))`. SimSpark refuses silently; an agent that does
+    /// not know the predicate skips it like any other unknown one.
+    pub errors: &'a [(&'static str, String)],
+}
+
+/// Writes one perception message. `hear` goes right after GS (§2.1), then `extensions`.
 pub fn build(
     time: f64,
     gs: GsInfo,
     hear: Vec<Hear>,
-    ground_truth: Option<&Isometry3<f64>>,
+    extensions: Extensions<'_>,
     sense: RobotSense,
 ) -> Bytes {
     let mut out = String::with_capacity(1024);
@@ -52,8 +60,11 @@ pub fn build(
     };
     head.percepts.extend(hear.into_iter().map(Percept::Hear));
     head.write(&mut out);
-    if let Some(torso) = ground_truth {
+    if let Some(torso) = extensions.ground_truth {
         write_ground_truth(&mut out, torso);
+    }
+    for (effector, why) in extensions.errors {
+        write_error(&mut out, effector, why);
     }
     Perception {
         percepts: sense.percepts,
@@ -74,6 +85,20 @@ fn write_ground_truth(out: &mut String, torso: &Isometry3<f64>) {
     );
 }
 
+/// `(error (EFFECTOR) (message "WHY"))`, the message reduced to printable ASCII without
+/// parentheses, quotes or backslashes, so even an agent splitting on parentheses reads it whole.
+fn write_error(out: &mut String, effector: &str, why: &str) {
+    let clean: String = why
+        .chars()
+        .map(|c| match c {
+            '(' | ')' | '"' | '\\' => ' ',
+            c if c.is_ascii_graphic() || c == ' ' => c,
+            _ => '?',
+        })
+        .collect();
+    let _ = write!(out, "(error ({effector}) (message \"{}\"))", clean.trim());
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -92,7 +117,7 @@ mod tests {
             vision_slot: 0,
             torso: Isometry3::identity(),
         };
-        let m = build(1.5, gs, Vec::new(), None, sense.clone());
+        let m = build(1.5, gs, Vec::new(), Extensions::default(), sense.clone());
         assert_eq!(
             &m[..],
             b"(time (now 1.50))(GS (unum 7) (team right) (sl 0) (sr 0) (t 0.00) (pm BeforeKickOff))"
@@ -105,7 +130,11 @@ mod tests {
             announce: None,
             ..gs
         };
-        let m = build(0.02, gs, Vec::new(), Some(&torso), sense);
+        let ext = Extensions {
+            ground_truth: Some(&torso),
+            ..Extensions::default()
+        };
+        let m = build(0.02, gs, Vec::new(), ext, sense.clone());
         let text = std::str::from_utf8(&m).unwrap();
         assert!(
             text.ends_with(
@@ -115,5 +144,17 @@ mod tests {
         );
         // The extension parses as ordinary predicates.
         assert_eq!(Perception::parse(&m).unwrap().percepts.len(), 5);
+        let errors = [("init", "unum 12 (outside 1-11) \"x\"".to_string())];
+        let ext = Extensions {
+            errors: &errors,
+            ..Extensions::default()
+        };
+        let m = build(0.02, gs, Vec::new(), ext, sense);
+        assert_eq!(
+            std::str::from_utf8(&m).unwrap(),
+            "(time (now 0.02))(GS (sl 0) (sr 0) (t 0.00) (pm BeforeKickOff))\
+             (error (init) (message \"unum 12  outside 1-11   x\"))"
+        );
+        assert_eq!(Perception::parse(&m).unwrap().percepts.len(), 3);
     }
 }

@@ -24,6 +24,36 @@ const DIGIT_PAIRS: [u8; 200] = {
     table
 };
 
+/// "00" to "99" as little-endian pairs of ASCII digits (the tens digit in the low byte), for
+/// assembling a short number in a register.
+const DIGIT_PAIRS_LE: [u16; 100] = {
+    let mut table = [0u16; 100];
+    let mut i = 0;
+    while i < 100 {
+        table[i] = (b'0' + (i / 10) as u8) as u16 | (((b'0' + (i % 10) as u8) as u16) << 8);
+        i += 1;
+    }
+    table
+};
+
+/// 0 to 999 in ASCII without leading zeros, first digit in the low byte.
+const WHOLE_DIGITS: [u32; 1000] = {
+    let mut table = [0u32; 1000];
+    let mut i = 0;
+    while i < 1000 {
+        let (h, t, o) = ((i / 100) as u32, (i / 10 % 10) as u32, (i % 10) as u32);
+        table[i] = if i >= 100 {
+            (b'0' as u32 + h) | ((b'0' as u32 + t) << 8) | ((b'0' as u32 + o) << 16)
+        } else if i >= 10 {
+            (b'0' as u32 + t) | ((b'0' as u32 + o) << 8)
+        } else {
+            b'0' as u32 + o
+        };
+        i += 1;
+    }
+    table
+};
+
 /// Powers of ten that an `f64` holds exactly (10^0 ..= 10^22).
 const EXACT_POW10: [f64; 23] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
@@ -134,6 +164,16 @@ pub trait Sink {
     fn push_ascii(&mut self, byte: u8);
     /// Appends text.
     fn push_text(&mut self, text: &str);
+
+    /// Appends the first `len` bytes (at most 8) of `bytes`, first byte in the lowest bits,
+    /// all ASCII. The number writers assemble short numbers in a register and hand them over
+    /// whole; the default pushes them one at a time.
+    #[inline]
+    fn push_word(&mut self, bytes: u64, len: usize) {
+        for i in 0..len.min(8) {
+            self.push_ascii((bytes >> (8 * i)) as u8);
+        }
+    }
 }
 
 impl Sink for String {
@@ -158,6 +198,14 @@ impl Sink for Vec<u8> {
     fn push_text(&mut self, text: &str) {
         self.extend_from_slice(text.as_bytes());
     }
+
+    /// One fixed-size 8-byte copy and a shorter length: cheaper than a copy of variable size.
+    #[inline]
+    fn push_word(&mut self, bytes: u64, len: usize) {
+        let keep = self.len() + len.min(8);
+        self.extend_from_slice(&bytes.to_le_bytes());
+        self.truncate(keep);
+    }
 }
 
 /// Appends `value` formatted as C's `printf("%.2f", value)`.
@@ -167,24 +215,66 @@ impl Sink for Vec<u8> {
 #[inline]
 #[doc(alias = "printf")]
 pub fn write_f2<S: Sink + ?Sized>(out: &mut S, value: f64) {
+    // Inlined at every call: the short case is a few register operations and one store; the
+    // rest lives in its own function so that it costs the callers nothing.
+    match short_f2(value) {
+        Some((word, len)) => out.push_word(word, len),
+        None => write_f2_long(out, value),
+    }
+}
+
+/// Rounds `magnitude * 100` to whole hundredths; `None` when that rounding is in doubt.
+///
+/// Adding 2^52 rounds a smaller non-negative value to the nearest integer (the spacing of
+/// doubles there is 1) and the integer is then read from the bits, and the offset from it is
+/// exact (Sterbenz): no float-to-integer conversion. The product itself can be off by half an
+/// ulp (at most `scaled * 2^-53`), which decides the rounding only when the offset is that
+/// close to one half: those values are left to the exact formatter. Needs `magnitude < 1e13`
+/// (hundredths below 2^52).
+#[inline]
+fn hundredths(magnitude: f64) -> Option<u64> {
+    const TWO_52: f64 = 4_503_599_627_370_496.0;
+    let scaled = magnitude * 100.0;
+    let shifted = scaled + TWO_52;
+    let offset = scaled - (shifted - TWO_52);
+    (0.5 - offset.abs() > scaled * 1.2e-16 + 1e-12).then(|| shifted.to_bits() - TWO_52.to_bits())
+}
+
+/// `%.2f` of a value below 999.9 in magnitude (every angle, distance and time an agent sees),
+/// as a word of bytes and its length; `None` for anything else, NaN included.
+///
+/// The bound keeps the hundredths below 100 000 (three whole digits) without a second test,
+/// and lets the rounding check use one constant: the product `magnitude * 100` is off by at
+/// most `99990 * 2^-53 < 1.2e-11`, so an offset from the nearest integer further than 1.3e-11
+/// from one half rounds the same way as the exact value would.
+#[inline(always)]
+fn short_f2(value: f64) -> Option<(u64, usize)> {
+    const TWO_52: f64 = 4_503_599_627_370_496.0;
+    let magnitude = value.abs();
+    if magnitude < 999.9 {
+        let scaled = magnitude * 100.0;
+        let shifted = scaled + TWO_52;
+        let offset = scaled - (shifted - TWO_52);
+        if offset.abs() < 0.5 - 1.3e-11 {
+            let hundredths = (shifted.to_bits() - TWO_52.to_bits()) as u32;
+            return Some(short_f2_digits(value.is_sign_negative(), hundredths));
+        }
+    }
+    None
+}
+
+/// `write_f2` for large, non-finite and near-half values.
+#[inline(never)]
+fn write_f2_long<S: Sink + ?Sized>(out: &mut S, value: f64) {
     if !value.is_finite() {
         write_non_finite(out, value);
         return;
     }
-    let negative = value.is_sign_negative();
     let magnitude = value.abs();
-    // Fast path: scale by 100 and split into whole hundredths and a remainder, both exact. The
-    // product itself can be off by half an ulp (at most `scaled * 2^-53`), which decides the
-    // rounding only when the remainder is that close to one half; those rare values go through
-    // the exact formatter, as do magnitudes whose hundredths do not fit 2^53.
+    // Below 1e13 the hundredths fit 2^53 and the fast split is exact.
     if magnitude < 1e13 {
-        let scaled = magnitude * 100.0;
-        // Through i64: one instruction on x86-64, where a direct u64 cast needs a branch.
-        let whole = scaled as i64 as u64;
-        let remainder = scaled - whole as f64;
-        if (remainder - 0.5).abs() > scaled * 1.2e-16 + 1e-12 {
-            let hundredths = whole + u64::from(remainder > 0.5);
-            if negative {
+        if let Some(hundredths) = hundredths(magnitude) {
+            if value.is_sign_negative() {
                 out.push_ascii(b'-');
             }
             push_whole(out, hundredths / 100);
@@ -198,6 +288,22 @@ pub fn write_f2<S: Sink + ?Sized>(out: &mut S, value: f64) {
     let mut exact = String::with_capacity(24);
     let _ = write!(exact, "{value:.2}");
     out.push_text(&exact);
+}
+
+/// `[-]D.DD` to `[-]DDD.DD` for `hundredths < 100_000`, as at most 7 bytes in a word (first
+/// byte lowest) and its length. No branch depends on the value: angles and distances change
+/// their number of digits from one number to the next.
+#[inline(always)]
+fn short_f2_digits(negative: bool, hundredths: u32) -> (u64, usize) {
+    let whole = hundredths / 100;
+    let fraction = DIGIT_PAIRS_LE[(hundredths - whole * 100) as usize];
+    let tail = u64::from(b'.') | (u64::from(fraction) << 8);
+    let digits = 1 + usize::from(whole >= 10) + usize::from(whole >= 100);
+    let sign = usize::from(negative);
+    let head =
+        (u64::from(WHOLE_DIGITS[whole as usize]) << (8 * sign)) | (sign as u64 * u64::from(b'-'));
+    let len = sign + digits;
+    (head | (tail << (8 * len)), len + 3)
 }
 
 /// Two decimal digits, `n < 100`.

@@ -41,6 +41,11 @@ proptest! {
     #[test]
     fn f2_is_printf_f2(v in interesting_f64()) {
         prop_assert_eq!(ours(write_f2, v), c_format(c"%.2f", v));
+        // A byte buffer takes whole words (`Sink::push_word`), a String byte by byte; both
+        // append to what is already there.
+        let mut bytes = b"x".to_vec();
+        write_f2(&mut bytes, v);
+        prop_assert_eq!(String::from_utf8(bytes).unwrap(), format!("x{}", c_format(c"%.2f", v)));
     }
 
     #[test]

@@ -192,6 +192,9 @@ impl Perception {
     /// Appends the message in SimSpark's exact layout to a byte buffer (what goes on the wire;
     /// faster than [`Perception::write`], which checks the text it built).
     pub fn write_bytes(&self, out: &mut Vec<u8>) {
+        // A Nao's percepts are 20 to 70 bytes (vision reserves for its items itself): one
+        // allocation for a fresh buffer instead of a series of doublings.
+        out.reserve(64 * self.percepts.len());
         for p in &self.percepts {
             super::write::write_percept(out, p);
         }

@@ -103,6 +103,8 @@ impl Vision {
     }
 
     pub(super) fn write(&self, out: &mut Vec<u8>) {
+        // A landmark is about 30 bytes, a line 45, a robot up to 170.
+        out.reserve(8 + 48 * self.items.len());
         out.extend_from_slice(b"(See ");
         for (i, item) in self.items.iter().enumerate() {
             if i > 0 {

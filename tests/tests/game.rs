@@ -212,6 +212,37 @@ fn half_time_and_game_over() {
 }
 
 #[test]
+fn rule_flags_reach_the_referee() {
+    // A 1 s single half with an automatic kick-off after 0.2 s: no trainer needed.
+    let server = Server::start(&[
+        "--train",
+        "--half-time",
+        "1",
+        "--single-half",
+        "--automatic-kick-off",
+        "--wait-before-kick-off",
+        "0.2",
+    ]);
+    let mut agents = Vec::new();
+    join(&server, &mut agents, "rsg/agent/nao/nao.rsg", 1, "Short");
+    let mut modes = Vec::new();
+    for _ in 0..150 {
+        let p = steps(&mut agents, 1);
+        modes.push((mode(&p[0]), game_time(&p[0])));
+    }
+    let kick_off = modes
+        .iter()
+        .position(|(m, _)| *m != PlayMode::BeforeKickOff);
+    assert!(kick_off.is_some_and(|k| (9..=12).contains(&k)), "{modes:?}");
+    let (last_mode, last_time) = *modes.last().unwrap();
+    assert_eq!(last_mode, PlayMode::GameOver, "{modes:?}");
+    assert_eq!(
+        last_time, 1.0,
+        "the clock stops at the end of the only half"
+    );
+}
+
+#[test]
 fn illegal_defence_is_reported_to_monitors() {
     let server = Server::start(&["--train", "--ground-truth"]);
     let mut monitor = Monitor::watch(server.monitor());

@@ -12,6 +12,9 @@ use std::time::Duration;
 use clap::{Args, Parser, Subcommand};
 use serde::Deserialize;
 
+mod rules;
+pub use rules::RuleSettings;
+
 /// Everything the server needs to start.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Config {
@@ -54,6 +57,9 @@ pub struct Config {
     /// rapier solver iterations per physics step
     /// ([`crate::world::WorldConfig::solver_iterations`]).
     pub solver_iterations: usize,
+    /// The referee's parameters (SimSpark's `naosoccersim.rb` values unless the file's
+    /// `[rules]` table or a rule flag changes them).
+    pub rules: crate::game::Rules,
 }
 
 impl Default for Config {
@@ -78,6 +84,7 @@ impl Default for Config {
             record_step: crate::record::DEFAULT_STEP,
             substeps: crate::world::WorldConfig::default().substeps,
             solver_iterations: crate::world::WorldConfig::default().solver_iterations,
+            rules: crate::game::Rules::default(),
         }
     }
 }
@@ -191,6 +198,7 @@ struct FileConfig {
     record_step: Option<f64>,
     substeps: Option<usize>,
     solver_iterations: Option<usize>,
+    rules: Option<RuleSettings>,
 }
 
 /// `spark-server`: the command line.
@@ -294,6 +302,19 @@ pub struct Flags {
     /// rapier solver iterations per physics step [default: 1].
     #[arg(long, value_name = "N")]
     pub solver_iterations: Option<usize>,
+    /// Length of a half in simulated seconds [default: 300]; more rules in the config file's
+    /// `[rules]` table.
+    #[arg(long, value_name = "SECONDS")]
+    pub half_time: Option<f64>,
+    /// Play one half only.
+    #[arg(long)]
+    pub single_half: bool,
+    /// Kick off by itself after --wait-before-kick-off seconds (no trainer or monitor needed).
+    #[arg(long)]
+    pub automatic_kick_off: bool,
+    /// Seconds before the automatic kick-off [default: 30].
+    #[arg(long, value_name = "SECONDS")]
+    pub wait_before_kick_off: Option<f64>,
 }
 
 fn parse_on_off(s: &str) -> Result<bool, String> {
@@ -482,6 +503,18 @@ impl Flags {
                 why: "must be at least 1",
             });
         }
+        if let Some(r) = &file.rules {
+            r.apply(&mut c.rules);
+        }
+        RuleSettings {
+            half_time: self.half_time,
+            single_half_time: self.single_half.then_some(true),
+            automatic_kick_off: self.automatic_kick_off.then_some(true),
+            wait_before_kick_off: self.wait_before_kick_off,
+            ..RuleSettings::default()
+        }
+        .apply(&mut c.rules);
+        rules::validate(&c.rules)?;
         c.net_threads = c.net_threads.clamp(1, 64);
         Ok(c)
     }

@@ -113,3 +113,67 @@ fn monitor_bind_trainer_and_record() {
         );
     }
 }
+
+#[test]
+fn rules_from_the_file_under_the_rule_flags() {
+    let dir = std::env::temp_dir().join(format!("spark-rules-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("server.toml");
+    let p = path.to_str().unwrap();
+    std::fs::write(
+        &path,
+        "[rules]\nhalf-time = 60\nuse-charging = false\nmax-robot-type-count = 11\n",
+    )
+    .unwrap();
+    let c = parse(&["--config", p]);
+    assert_eq!(c.rules.half_time, 60.0);
+    assert!(!c.rules.use_charging);
+    assert_eq!(c.rules.max_robot_type_count, 11);
+    assert_eq!(
+        c.rules.goal_pause_time, 3.0,
+        "unset keys keep SimSpark's value"
+    );
+    assert_eq!(parse(&[]).rules, crate::game::Rules::default());
+    let c = parse(&[
+        "--config",
+        p,
+        "--half-time",
+        "120",
+        "--single-half",
+        "--automatic-kick-off",
+        "--wait-before-kick-off",
+        "0.5",
+    ]);
+    assert_eq!(c.rules.half_time, 120.0);
+    assert!(c.rules.single_half_time && c.rules.automatic_kick_off);
+    assert_eq!(c.rules.wait_before_kick_off, 0.5);
+    assert!(!c.rules.use_charging, "the file's other keys stay");
+
+    // Geometry is not a rule setting; nonsense values are refused by name.
+    for (text, name) in [
+        ("[rules]\nfield-length = 40\n", None),
+        ("[rules]\nhalf-time = 0\n", Some("half-time")),
+        ("[rules]\ndrop-ball-time = -1\n", Some("drop-ball-time")),
+        (
+            "[rules]\nmax-robot-type-count = 12\n",
+            Some("robot type limits"),
+        ),
+    ] {
+        std::fs::write(&path, text).unwrap();
+        let cli = Cli::try_parse_from(["spark-server", "--config", p]).unwrap();
+        match (cli.flags.resolve(), name) {
+            (Err(ConfigError::Toml { .. }), None) => {}
+            (Err(ConfigError::Invalid { name: got, .. }), Some(want)) => assert_eq!(got, want),
+            (other, _) => panic!("{text:?}: {other:?}"),
+        }
+    }
+    let cli = Cli::try_parse_from(["spark-server", "--half-time", "nan"]).unwrap();
+    assert!(matches!(
+        cli.flags.resolve(),
+        Err(ConfigError::Invalid {
+            name: "half-time",
+            ..
+        })
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+}

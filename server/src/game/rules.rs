@@ -1,7 +1,7 @@
 //! The game parameters of SimSpark's `naosoccersim.rb` (§5.1) that the referee uses.
 
 /// Field, timing and rule parameters. [`Default`] is SimSpark's shipped configuration.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rules {
     /// Field length (x), m.
     pub field_length: f64,

@@ -70,6 +70,8 @@ pub struct SimConfig {
     pub ground_truth: bool,
     /// Vision noise and seed.
     pub vision: vision::VisionConfig,
+    /// The referee's parameters.
+    pub rules: crate::game::Rules,
 }
 
 impl From<&Config> for SimConfig {
@@ -84,6 +86,7 @@ impl From<&Config> for SimConfig {
                 noise: c.vision_noise,
                 seed: c.seed,
             },
+            rules: c.rules,
         }
     }
 }
@@ -138,9 +141,9 @@ impl Sim {
             events,
             agents: BTreeMap::new(),
             monitors: BTreeMap::new(),
-            teams: teams::Teams::new(),
+            teams: teams::Teams::with_rules(&cfg.rules),
             models: Models::new(),
-            game: crate::game::Game::default(),
+            game: crate::game::Game::new(cfg.rules),
             trainer_queue: Vec::new(),
             spawn_slots: BTreeSet::new(),
             ground_truth_all: cfg.ground_truth,

@@ -116,9 +116,21 @@ pub struct Registration {
 }
 
 impl Teams {
-    /// No teams.
+    /// No teams, SimSpark's type limits.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// No teams, the type limits of `rules`.
+    pub fn with_rules(rules: &crate::game::Rules) -> Self {
+        Teams {
+            limits: TypeLimits {
+                max_of_one: rules.max_robot_type_count,
+                min_types: rules.min_robot_types_count,
+                max_two: rules.max_sum_two_robot_types,
+            },
+            ..Self::default()
+        }
     }
 
     fn slot(&mut self, side: Side) -> Option<&mut Option<Team>> {

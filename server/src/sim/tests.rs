@@ -21,6 +21,7 @@ fn config(simspark_lag: bool) -> SimConfig {
         sync_timeout: Duration::from_secs(10),
         ground_truth: false,
         vision: Default::default(),
+        rules: Default::default(),
     }
 }
 

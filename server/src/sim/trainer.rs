@@ -199,7 +199,7 @@ impl Sim {
             warn!("monitor {monitor}: agent command without a player and none selected, ignored");
             return;
         };
-        let rules = self.game.rules().clone();
+        let rules = *self.game.rules();
         let t = self.world.torso_pose(p.robot).translation.vector;
         let d = rules.free_kick_move_dist;
         let x = t.x + crate::game::own_sign(p.side) * d;

@@ -17,6 +17,7 @@ use crate::PlayMode;
 use crate::number::{parse_decimal_prefix, parse_f64};
 use crate::sexp::is_atom_byte;
 
+use super::interned;
 use super::perception::{
     ForceResistance, GameState, Hear, HingeJoint, Percept, Side, Speaker, UniversalJoint,
     Vector3Sensor,
@@ -25,26 +26,29 @@ use super::vision::{Polar, Seen, SeenPlayer, Vision};
 
 /// A position in the message. Every method returns `None` at the first deviation from the
 /// canonical layout; no error detail is needed, the general decoder reports it.
+///
+/// The message is not checked as UTF-8 as a whole: every byte is either compared with ASCII
+/// (the layout, digits, interned names) or part of a name that is checked on its own.
 struct Cursor<'a> {
-    src: &'a str,
+    bytes: &'a [u8],
     pos: usize,
 }
 
 impl<'a> Cursor<'a> {
     #[inline(always)]
     fn rest(&self) -> &'a [u8] {
-        self.src.as_bytes().get(self.pos..).unwrap_or_default()
+        self.bytes.get(self.pos..).unwrap_or_default()
     }
 
     #[inline(always)]
     fn at_end(&self) -> bool {
-        self.pos >= self.src.len()
+        self.pos >= self.bytes.len()
     }
 
     /// Whether the next byte is `b` (without taking it).
     #[inline(always)]
     fn peek_is(&self, b: u8) -> bool {
-        self.src.as_bytes().get(self.pos) == Some(&b)
+        self.bytes.get(self.pos) == Some(&b)
     }
 
     /// Takes the byte `b`.
@@ -60,9 +64,9 @@ impl<'a> Cursor<'a> {
 
     /// Takes a fixed piece of SimSpark's layout, such as `") (ax "`.
     #[inline(always)]
-    fn lit(&mut self, text: &'static [u8]) -> Option<()> {
-        if self.rest().starts_with(text) {
-            self.pos += text.len();
+    fn lit<const N: usize>(&mut self, text: &'static [u8; N]) -> Option<()> {
+        if self.rest().first_chunk::<N>() == Some(text) {
+            self.pos += N;
             Some(())
         } else {
             None
@@ -71,18 +75,16 @@ impl<'a> Cursor<'a> {
 
     /// Takes `text` if it comes next and says whether it did.
     #[inline(always)]
-    fn eat(&mut self, text: &'static [u8]) -> bool {
+    fn eat<const N: usize>(&mut self, text: &'static [u8; N]) -> bool {
         self.lit(text).is_some()
     }
 
     /// An atom: the bytes up to a separator or delimiter, by the s-expression parser's rule.
-    /// Delimiters are ASCII, so both ends fall on character boundaries of the `str`.
     #[inline(always)]
-    fn word(&mut self) -> Option<&'a str> {
-        let bytes = self.src.as_bytes();
+    fn word(&mut self) -> Option<&'a [u8]> {
         let start = self.pos;
         let mut end = start;
-        while let Some(&b) = bytes.get(end) {
+        while let Some(&b) = self.bytes.get(end) {
             if !is_atom_byte(b) {
                 break;
             }
@@ -92,13 +94,25 @@ impl<'a> Cursor<'a> {
             return None;
         }
         self.pos = end;
-        self.src.get(start..end)
+        self.bytes.get(start..end)
     }
 
-    /// A name kept in the percept.
+    /// An atom as text (`None` if it is not UTF-8: the general decoder reports that).
+    #[inline(always)]
+    fn text(&mut self) -> Option<&'a str> {
+        std::str::from_utf8(self.word()?).ok()
+    }
+
+    /// A name kept in the percept: one of the names every perception repeats, or a copy.
     #[inline(always)]
     fn name(&mut self) -> Option<SmolStr> {
-        self.word().map(SmolStr::new)
+        if let Some(&window) = self.rest().first_chunk::<8>() {
+            if let Some((name, len)) = interned::lookup(u64::from_le_bytes(window)) {
+                self.pos += len;
+                return Some(SmolStr::new_static(name));
+            }
+        }
+        self.text().map(smol)
     }
 
     /// A number followed by a space or `)` (not taken). SimSpark's own `%.2f` numbers
@@ -107,7 +121,7 @@ impl<'a> Cursor<'a> {
     /// the last few bytes of the message) takes the byte-by-byte path.
     #[inline(always)]
     fn number(&mut self) -> Option<f64> {
-        let bytes = self.src.as_bytes();
+        let bytes = self.bytes;
         let negative = self.peek_is(b'-');
         let start = self.pos + usize::from(negative);
         let mut i = start;
@@ -128,7 +142,8 @@ impl<'a> Cursor<'a> {
                 // At most 15 digits over an exact power of ten: the correctly rounded value,
                 // as `parse_f64` computes it.
                 let cents = whole * 100 + u64::from(d1) * 10 + u64::from(d2);
-                let value = cents as f64 / 100.0;
+                // Through i64 (exact below 2^53): one instruction, where u64 takes several.
+                let value = cents as i64 as f64 / 100.0;
                 self.pos = i + 3;
                 return Some(if negative { -value } else { value });
             }
@@ -145,7 +160,7 @@ impl<'a> Cursor<'a> {
                 return Some(value);
             }
         }
-        parse_f64(self.word()?)
+        parse_f64(self.text()?)
     }
 
     fn integer(&mut self) -> Option<i64> {
@@ -187,9 +202,20 @@ impl<'a> Cursor<'a> {
     }
 }
 
+/// A name as a `SmolStr`. Every name SimSpark sends fits inline; `new_inline` copies it in a
+/// short loop, where `SmolStr::new` goes through a call and a `memcpy` of variable size.
+#[inline(always)]
+fn smol(name: &str) -> SmolStr {
+    if name.len() <= 23 {
+        SmolStr::new_inline(name)
+    } else {
+        SmolStr::new(name)
+    }
+}
+
 /// Parses a whole canonical perception, or gives up.
-pub(super) fn parse(src: &str) -> Option<Vec<Percept>> {
-    let mut c = Cursor { src, pos: 0 };
+pub(super) fn parse(bytes: &[u8]) -> Option<Vec<Percept>> {
+    let mut c = Cursor { bytes, pos: 0 };
     let mut percepts = Vec::with_capacity(32);
     while !c.at_end() {
         percepts.push(percept(&mut c)?);
@@ -210,27 +236,27 @@ fn percept(c: &mut Cursor<'_>) -> Option<Percept> {
     let head = c.word()?;
     c.byte(b' ')?;
     let percept = match head {
-        "time" => {
+        b"time" => {
             c.lit(b"(now ")?;
             Percept::Time(c.number()?)
         }
         // `game_state`, `vision` and `hear` take the percept's closing parenthesis themselves.
-        "GS" => return game_state(c).map(Percept::GameState),
-        "See" => return vision(c).map(Percept::Vision),
-        "hear" => return hear(c).map(Percept::Hear),
-        "GYR" => {
+        b"GS" => return game_state(c).map(Percept::GameState),
+        b"See" => return vision(c).map(Percept::Vision),
+        b"hear" => return hear(c).map(Percept::Hear),
+        b"GYR" => {
             let name = c.sensor_name()?;
             c.lit(b" (rt ")?;
             let value = c.vector3()?;
             Percept::Gyro(Vector3Sensor { name, value })
         }
-        "ACC" => {
+        b"ACC" => {
             let name = c.sensor_name()?;
             c.lit(b" (a ")?;
             let value = c.vector3()?;
             Percept::Accelerometer(Vector3Sensor { name, value })
         }
-        "FRP" => {
+        b"FRP" => {
             let name = c.sensor_name()?;
             c.lit(b" (c ")?;
             let point = c.vector3()?;
@@ -238,7 +264,7 @@ fn percept(c: &mut Cursor<'_>) -> Option<Percept> {
             let force = c.vector3()?;
             Percept::ForceResistance(ForceResistance { name, point, force })
         }
-        "UJ" => {
+        b"UJ" => {
             let name = c.sensor_name()?;
             c.lit(b" (ax1 ")?;
             let angle1 = c.number()?;
@@ -271,18 +297,18 @@ fn game_state(c: &mut Cursor<'_>) -> Option<GameState> {
         let key = c.word()?;
         c.byte(b' ')?;
         match key {
-            "unum" => gs.unum = Some(c.integer()?),
-            "sl" => gs.score_left = Some(c.integer()?),
-            "sr" => gs.score_right = Some(c.integer()?),
-            "t" => gs.time = Some(c.number()?),
-            "team" => {
+            b"unum" => gs.unum = Some(c.integer()?),
+            b"sl" => gs.score_left = Some(c.integer()?),
+            b"sr" => gs.score_right = Some(c.integer()?),
+            b"t" => gs.time = Some(c.number()?),
+            b"team" => {
                 gs.team = Some(match c.word()? {
-                    "left" => Side::Left,
-                    "right" => Side::Right,
+                    b"left" => Side::Left,
+                    b"right" => Side::Right,
                     _ => return None,
                 })
             }
-            "pm" => gs.play_mode = Some(PlayMode::from_name(c.word()?)?),
+            b"pm" => gs.play_mode = Some(PlayMode::from_name(c.text()?)?),
             _ => return None,
         }
         c.byte(b')')?;
@@ -296,8 +322,8 @@ fn hear(c: &mut Cursor<'_>) -> Option<Hear> {
     let time = c.number()?;
     c.byte(b' ')?;
     let speaker = match c.word()? {
-        "self" => Speaker::Myself,
-        who => Speaker::Direction(parse_f64(who)?),
+        b"self" => Speaker::Myself,
+        who => Speaker::Direction(parse_f64(std::str::from_utf8(who).ok()?)?),
     };
     c.byte(b' ')?;
     let message = c.name()?;
@@ -313,6 +339,7 @@ fn hear(c: &mut Cursor<'_>) -> Option<Hear> {
 /// The items of `See` up to and including its closing parenthesis.
 fn vision(c: &mut Cursor<'_>) -> Option<Vision> {
     let mut items = Vec::with_capacity(24);
+    let mut last_team = None;
     let mut first = true;
     loop {
         if c.byte(b')').is_some() {
@@ -328,19 +355,20 @@ fn vision(c: &mut Cursor<'_>) -> Option<Vision> {
             let b = c.polar()?;
             Seen::Line(a, b)
         } else if c.eat(b"(P ") {
-            player(c)?
+            player(c, &mut last_team)?
         } else {
             c.byte(b'(')?;
-            let name = c.word()?;
-            if matches!(name, "P" | "L" | "mypos" | "ballpos" | "myorien" | "myorn") {
+            // The reserved names are not interned, so only a copied name needs the test.
+            let name = c.name()?;
+            if matches!(
+                name.as_str(),
+                "P" | "L" | "mypos" | "ballpos" | "myorien" | "myorn"
+            ) {
                 return None;
             }
             c.byte(b' ')?;
             let pol = c.polar()?;
-            Seen::Object {
-                name: SmolStr::new(name),
-                pol,
-            }
+            Seen::Object { name, pol }
         };
         items.push(item);
         c.byte(b')')?;
@@ -348,17 +376,42 @@ fn vision(c: &mut Cursor<'_>) -> Option<Vision> {
 }
 
 /// `(team T) (id N) (PART (pol ..))...` up to, not including, the player's `)`.
-fn player(c: &mut Cursor<'_>) -> Option<Seen> {
+///
+/// `last_team` is the team of the robot before this one in the same `See`: robots come in
+/// teams, and reusing the name saves checking and copying it again.
+fn player(c: &mut Cursor<'_>, last_team: &mut Option<SmolStr>) -> Option<Seen> {
     c.lit(b"(team ")?;
-    let team = c.name()?;
+    let team = match last_team {
+        Some(t)
+            if c.rest()
+                .strip_prefix(t.as_bytes())
+                .is_some_and(|r| r.first() == Some(&b')')) =>
+        {
+            c.pos += t.len();
+            t.clone()
+        }
+        _ => {
+            let t = c.name()?;
+            *last_team = Some(t.clone());
+            t
+        }
+    };
     c.lit(b") (id ")?;
     let id = c.integer()?;
     c.byte(b')')?;
     // A Nao shows at most five parts: one allocation.
     let mut parts = Vec::with_capacity(5);
     while c.eat(b" (") {
-        let part = c.name()?;
-        c.byte(b' ')?;
+        // The arms' names are too long to be interned; they are known all the same.
+        let part = if c.eat(b"rlowerarm ") {
+            SmolStr::new_static("rlowerarm")
+        } else if c.eat(b"llowerarm ") {
+            SmolStr::new_static("llowerarm")
+        } else {
+            let part = c.name()?;
+            c.byte(b' ')?;
+            part
+        };
         parts.push((part, c.polar()?));
         c.byte(b')')?;
     }
@@ -385,7 +438,7 @@ mod tests {
             "(See )",
         ];
         for s in samples {
-            assert!(parse(s).is_some(), "{s}");
+            assert!(parse(s.as_bytes()).is_some(), "{s}");
         }
         for s in [
             "(HJ (ax 1.00) (n hj1))",
@@ -396,7 +449,29 @@ mod tests {
             // not read it into a name.
             "(HJ (n a\x0bb) (ax 1.00))",
         ] {
-            assert!(parse(s).is_none(), "{s}");
+            assert!(parse(s.as_bytes()).is_none(), "{s}");
+        }
+    }
+
+    #[test]
+    fn shortcuts_read_what_the_general_decoder_reads() {
+        use crate::sexp::Document;
+
+        use super::super::Perception;
+
+        let samples = [
+            // Interned names, a copied one (`hj1x`), names that only start like interned ones.
+            "(HJ (n hj1) (ax 1.00))(HJ (n hj1x) (ax 2.00))(HJ (n raj) (ax 3.00))(HJ (n llj6) (ax -4.00))",
+            "(FRP (n lf1) (c 0.04 0.08 -0.01) (f -4.49 -8.34 18.55))(GYR (n torso1) (rt 1.00 2.00 3.00))",
+            // The team of the previous robot is reused only when it is the whole name.
+            "(See (P (team Ref) (id 1) (rlowerarm (pol 1.00 2.00 3.00))) (P (team RefRight) (id 2) \
+             (llowerarm (pol 1.00 2.00 3.00)) (rlowerarmx (pol 1.00 2.00 3.00))) (P (team Ref) (id 3)) \
+             (P (team Ref) (id 4) (head (pol 1.00 2.00 3.00))))",
+            "(See (G1L (pol 1.00 2.00 3.00)) (B1 (pol 1.00 2.00 3.00)) (Ball (pol 1.00 2.00 3.00)))",
+        ];
+        for s in samples {
+            let general = Perception::from_document(&Document::parse(s).unwrap()).unwrap();
+            assert_eq!(parse(s.as_bytes()), Some(general.percepts), "{s}");
         }
     }
 }

@@ -7,6 +7,7 @@
 mod canonical;
 mod command;
 mod ground_truth;
+mod interned;
 mod perception;
 mod vision;
 mod write;

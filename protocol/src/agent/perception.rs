@@ -162,10 +162,8 @@ impl Perception {
     /// whitespace, other field order, unknown predicates, errors) goes through
     /// [`Perception::from_document`], which gives the same result for every message both accept.
     pub fn parse(bytes: &[u8]) -> Result<Perception, ParseError> {
-        if let Ok(text) = std::str::from_utf8(bytes) {
-            if let Some(percepts) = super::canonical::parse(text) {
-                return Ok(Perception { percepts });
-            }
+        if let Some(percepts) = super::canonical::parse(bytes) {
+            return Ok(Perception { percepts });
         }
         Self::from_document(&Document::parse_bytes(bytes)?)
     }

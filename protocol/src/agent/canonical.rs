@@ -106,21 +106,26 @@ impl<'a> Cursor<'a> {
     /// A name kept in the percept: one of the names every perception repeats, or a copy.
     #[inline(always)]
     fn name(&mut self) -> Option<SmolStr> {
-        if let Some(&window) = self.rest().first_chunk::<8>() {
-            if let Some((name, len)) = interned::lookup(u64::from_le_bytes(window)) {
-                self.pos += len;
-                return Some(SmolStr::new_static(name));
-            }
+        match self.interned() {
+            Some(name) => Some(name),
+            None => self.text().map(smol),
         }
-        self.text().map(smol)
     }
 
-    /// A number followed by a space or `)` (not taken). SimSpark's own `%.2f` numbers
-    /// (`[-]digits.dd`, nearly every number a perception holds) are read from one 8-byte word
-    /// without a loop or a data-dependent branch; anything else (an exponent, more decimals,
-    /// the last few bytes of the message) takes the byte-by-byte path.
+    /// One of the names every perception repeats, if it comes next.
     #[inline(always)]
-    fn number(&mut self) -> Option<f64> {
+    fn interned(&mut self) -> Option<SmolStr> {
+        let &window = self.rest().first_chunk::<8>()?;
+        let (name, len) = interned::lookup(u64::from_le_bytes(window))?;
+        self.pos += len;
+        Some(SmolStr::new_static(name))
+    }
+
+    /// A number and the byte `end` after it. SimSpark's own `%.2f` numbers (`[-]digits.dd`,
+    /// nearly every number a perception holds) are read in one tight pass that also checks
+    /// `end`; anything else (an exponent, more decimals) takes the full parser.
+    #[inline(always)]
+    fn number_then(&mut self, end: u8) -> Option<f64> {
         let bytes = self.bytes;
         let negative = self.peek_is(b'-');
         let start = self.pos + usize::from(negative);
@@ -136,23 +141,26 @@ impl<'a> Cursor<'a> {
             i += 1;
         }
         let int_digits = i - start;
-        if let Some(&[b'.', d1, d2, b' ' | b')']) = bytes.get(i..i + 4) {
+        if let Some(&[b'.', d1, d2, after]) = bytes.get(i..i + 4) {
             let (d1, d2) = (d1.wrapping_sub(b'0'), d2.wrapping_sub(b'0'));
-            if (1..=13).contains(&int_digits) && d1 <= 9 && d2 <= 9 {
+            if (1..=13).contains(&int_digits) && d1 <= 9 && d2 <= 9 && after == end {
                 // At most 15 digits over an exact power of ten: the correctly rounded value,
                 // as `parse_f64` computes it.
                 let cents = whole * 100 + u64::from(d1) * 10 + u64::from(d2);
                 // Through i64 (exact below 2^53): one instruction, where u64 takes several.
                 let value = cents as i64 as f64 / 100.0;
-                self.pos = i + 3;
+                self.pos = i + 4;
                 return Some(if negative { -value } else { value });
             }
         }
-        self.number_slow()
+        let value = self.number()?;
+        self.byte(end)?;
+        Some(value)
     }
 
+    /// Any number followed by a space or `)` (not taken).
     #[cold]
-    fn number_slow(&mut self) -> Option<f64> {
+    fn number(&mut self) -> Option<f64> {
         let rest = self.rest();
         if let Some((value, len)) = parse_decimal_prefix(rest) {
             if matches!(rest.get(len), Some(b' ' | b')')) {
@@ -168,14 +176,12 @@ impl<'a> Cursor<'a> {
         (value.fract() == 0.0 && value.abs() <= 9.0e15).then_some(value as i64)
     }
 
-    /// `X Y Z` separated by single spaces.
+    /// `X Y Z)`: three numbers separated by single spaces, and the closing parenthesis.
     #[inline(always)]
     fn vector3(&mut self) -> Option<[f64; 3]> {
-        let x = self.number()?;
-        self.byte(b' ')?;
-        let y = self.number()?;
-        self.byte(b' ')?;
-        let z = self.number()?;
+        let x = self.number_then(b' ')?;
+        let y = self.number_then(b' ')?;
+        let z = self.number_then(b')')?;
         Some([x, y, z])
     }
 
@@ -184,7 +190,6 @@ impl<'a> Cursor<'a> {
     fn polar(&mut self) -> Option<Polar> {
         self.lit(b"(pol ")?;
         let [distance, horizontal, vertical] = self.vector3()?;
-        self.byte(b')')?;
         Some(Polar {
             distance,
             horizontal,
@@ -218,27 +223,38 @@ pub(super) fn parse(bytes: &[u8]) -> Option<Vec<Percept>> {
     let mut c = Cursor { bytes, pos: 0 };
     let mut percepts = Vec::with_capacity(32);
     while !c.at_end() {
-        percepts.push(percept(&mut c)?);
+        percept(&mut c, &mut percepts)?;
     }
     Some(percepts)
 }
 
-fn percept(c: &mut Cursor<'_>) -> Option<Percept> {
+/// Reads one percept into `out`. Hinge joints are pushed where they are read: building the
+/// common case in place saves assembling a whole `Percept` and copying it once more.
+#[inline(always)]
+fn percept(c: &mut Cursor<'_>, out: &mut Vec<Percept>) -> Option<()> {
     // Hinge joints are most of a Nao's percepts: tried first, by their whole opening.
     if c.eat(b"(HJ (n ") {
         let name = c.name()?;
         c.lit(b") (ax ")?;
-        let angle = c.number()?;
-        c.lit(b"))")?;
-        return Some(Percept::HingeJoint(HingeJoint { name, angle }));
+        let angle = c.number_then(b')')?;
+        c.byte(b')')?;
+        out.push(Percept::HingeJoint(HingeJoint { name, angle }));
+        return Some(());
     }
+    out.push(other_percept(c)?);
+    Some(())
+}
+
+/// Every percept but a hinge joint.
+fn other_percept(c: &mut Cursor<'_>) -> Option<Percept> {
     c.byte(b'(')?;
     let head = c.word()?;
     c.byte(b' ')?;
+    // Each arm reads up to its last inner `)`; the percept's own is taken below.
     let percept = match head {
         b"time" => {
             c.lit(b"(now ")?;
-            Percept::Time(c.number()?)
+            Percept::Time(c.number_then(b')')?)
         }
         // `game_state`, `vision` and `hear` take the percept's closing parenthesis themselves.
         b"GS" => return game_state(c).map(Percept::GameState),
@@ -260,16 +276,16 @@ fn percept(c: &mut Cursor<'_>) -> Option<Percept> {
             let name = c.sensor_name()?;
             c.lit(b" (c ")?;
             let point = c.vector3()?;
-            c.lit(b") (f ")?;
+            c.lit(b" (f ")?;
             let force = c.vector3()?;
             Percept::ForceResistance(ForceResistance { name, point, force })
         }
         b"UJ" => {
             let name = c.sensor_name()?;
             c.lit(b" (ax1 ")?;
-            let angle1 = c.number()?;
-            c.lit(b") (ax2 ")?;
-            let angle2 = c.number()?;
+            let angle1 = c.number_then(b')')?;
+            c.lit(b" (ax2 ")?;
+            let angle2 = c.number_then(b')')?;
             Percept::UniversalJoint(UniversalJoint {
                 name,
                 angle1,
@@ -278,7 +294,7 @@ fn percept(c: &mut Cursor<'_>) -> Option<Percept> {
         }
         _ => return None,
     };
-    c.lit(b"))")?;
+    c.byte(b')')?;
     Some(percept)
 }
 
@@ -358,14 +374,14 @@ fn vision(c: &mut Cursor<'_>) -> Option<Vision> {
             player(c, &mut last_team)?
         } else {
             c.byte(b'(')?;
-            // The reserved names are not interned, so only a copied name needs the test.
-            let name = c.name()?;
-            if matches!(
-                name.as_str(),
-                "P" | "L" | "mypos" | "ballpos" | "myorien" | "myorn"
-            ) {
-                return None;
-            }
+            let name = match c.interned() {
+                Some(name) => name,
+                // The reserved names are not interned, so only a copied name needs the test.
+                None => match c.word()? {
+                    b"P" | b"L" | b"mypos" | b"ballpos" | b"myorien" | b"myorn" => return None,
+                    word => smol(std::str::from_utf8(word).ok()?),
+                },
+            };
             c.byte(b' ')?;
             let pol = c.polar()?;
             Seen::Object { name, pol }

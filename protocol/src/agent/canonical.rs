@@ -121,35 +121,36 @@ impl<'a> Cursor<'a> {
         Some(SmolStr::new_static(name))
     }
 
-    /// A number and the byte `end` after it. SimSpark's own `%.2f` numbers (`[-]digits.dd`,
-    /// nearly every number a perception holds) are read in one tight pass that also checks
-    /// `end`; anything else (an exponent, more decimals) takes the full parser.
+    /// A number and the byte `end` after it. SimSpark's own `%.2f` numbers below 1000 in
+    /// magnitude (`[-]D.DD` to `[-]DDD.DD`, nearly every number a perception holds) are read
+    /// from a fixed 8-byte window: constant offsets, no loop, no bounds checks; anything else
+    /// (more digits, an exponent, more decimals) takes the full parser.
     #[inline(always)]
     fn number_then(&mut self, end: u8) -> Option<f64> {
-        let bytes = self.bytes;
         let negative = self.peek_is(b'-');
         let start = self.pos + usize::from(negative);
-        let mut i = start;
-        let mut whole: u64 = 0;
-        while let Some(&b) = bytes.get(i) {
-            let digit = b.wrapping_sub(b'0');
-            if digit > 9 {
-                break;
-            }
-            // Wrapping: a run too long to be exact is refused below, never overflows.
-            whole = whole.wrapping_mul(10).wrapping_add(u64::from(digit));
-            i += 1;
-        }
-        let int_digits = i - start;
-        if let Some(&[b'.', d1, d2, after]) = bytes.get(i..i + 4) {
-            let (d1, d2) = (d1.wrapping_sub(b'0'), d2.wrapping_sub(b'0'));
-            if (1..=13).contains(&int_digits) && d1 <= 9 && d2 <= 9 && after == end {
-                // At most 15 digits over an exact power of ten: the correctly rounded value,
-                // as `parse_f64` computes it.
-                let cents = whole * 100 + u64::from(d1) * 10 + u64::from(d2);
-                // Through i64 (exact below 2^53): one instruction, where u64 takes several.
-                let value = cents as i64 as f64 / 100.0;
-                self.pos = i + 4;
+        if let Some(w) = self.bytes.get(start..).and_then(|r| r.first_chunk::<8>()) {
+            let digit = |i: usize| w[i].wrapping_sub(b'0');
+            let (whole, dot) = if digit(1) > 9 {
+                (u32::from(digit(0)), 1)
+            } else if digit(2) > 9 {
+                (u32::from(digit(0)) * 10 + u32::from(digit(1)), 2)
+            } else {
+                let hundreds = u32::from(digit(0)) * 100 + u32::from(digit(1)) * 10;
+                (hundreds + u32::from(digit(2)), 3)
+            };
+            if digit(0) <= 9
+                && w[dot] == b'.'
+                && digit(dot + 1) <= 9
+                && digit(dot + 2) <= 9
+                && w[dot + 3] == end
+            {
+                let cents =
+                    whole * 100 + u32::from(digit(dot + 1)) * 10 + u32::from(digit(dot + 2));
+                // Both exact: the quotient is the correctly rounded value, as `parse_f64`
+                // computes it.
+                let value = f64::from(cents) / 100.0;
+                self.pos = start + dot + 4;
                 return Some(if negative { -value } else { value });
             }
         }
@@ -159,18 +160,14 @@ impl<'a> Cursor<'a> {
     }
 
     /// Any number followed by a space or `)` (not taken).
-    #[cold]
+    #[inline(always)]
     fn number(&mut self) -> Option<f64> {
-        let rest = self.rest();
-        if let Some((value, len)) = parse_decimal_prefix(rest) {
-            if matches!(rest.get(len), Some(b' ' | b')')) {
-                self.pos += len;
-                return Some(value);
-            }
-        }
-        parse_f64(self.text()?)
+        let (value, len) = number_at(self.rest())?;
+        self.pos += len;
+        Some(value)
     }
 
+    #[inline(always)]
     fn integer(&mut self) -> Option<i64> {
         let value = self.number()?;
         (value.fract() == 0.0 && value.abs() <= 9.0e15).then_some(value as i64)
@@ -205,6 +202,22 @@ impl<'a> Cursor<'a> {
         self.byte(b')')?;
         Some(name)
     }
+}
+
+/// Any number at the start of `rest` followed by a space or `)`, and its length. Out of line
+/// and given the bytes rather than the cursor, so that the cursor never has its address
+/// taken and stays in registers.
+#[cold]
+#[inline(never)]
+fn number_at(rest: &[u8]) -> Option<(f64, usize)> {
+    if let Some((value, len)) = parse_decimal_prefix(rest) {
+        if matches!(rest.get(len), Some(b' ' | b')')) {
+            return Some((value, len));
+        }
+    }
+    let len = rest.iter().take_while(|&&b| is_atom_byte(b)).count();
+    let value = parse_f64(std::str::from_utf8(rest.get(..len)?).ok()?)?;
+    Some((value, len))
 }
 
 /// A name as a `SmolStr`. Every name SimSpark sends fits inline; `new_inline` copies it in a

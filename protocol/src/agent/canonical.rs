@@ -498,9 +498,23 @@ mod tests {
              (P (team Ref) (id 4) (head (pol 1.00 2.00 3.00))))",
             "(See (G1L (pol 1.00 2.00 3.00)) (B1 (pol 1.00 2.00 3.00)) (Ball (pol 1.00 2.00 3.00)))",
         ];
-        for s in samples {
+        let numbers = [
+            "-0.00", "0.00", "999.99", "-999.99", "1000.00", "12345.67", "1.5", "1.505", "+1.00",
+            "1e2", "01.50", "-.50", "5.", "0.10",
+        ];
+        let angles: Vec<String> = numbers
+            .iter()
+            .map(|n| format!("(HJ (n hj1) (ax {n}))(See (B (pol {n} {n} {n})))"))
+            .collect();
+        for s in samples
+            .iter()
+            .copied()
+            .chain(angles.iter().map(String::as_str))
+        {
             let general = Perception::from_document(&Document::parse(s).unwrap()).unwrap();
-            assert_eq!(parse(s.as_bytes()), Some(general.percepts), "{s}");
+            // Debug output tells -0.0 from 0.0, which `==` does not.
+            let fast = format!("{:?}", parse(s.as_bytes()));
+            assert_eq!(fast, format!("{:?}", Some(general.percepts)), "{s}");
         }
     }
 }

@@ -15,6 +15,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use spark_protocol::agent::Perception;
+use spark_protocol::monitor::MonitorMessage;
 
 /// How long a test waits for one message before it fails.
 pub const RECV_TIMEOUT: Duration = Duration::from_secs(20);
@@ -267,6 +268,20 @@ impl Client {
         }
         false
     }
+}
+
+/// Reads a monitor connection in a thread until it ends, handing `each` every raw message
+/// and what it parses to. The read timeout is lifted: a monitor may wait long between cycles.
+pub fn read_monitor<F>(mut m: Client, mut each: F) -> std::thread::JoinHandle<()>
+where
+    F: FnMut(&[u8], Result<MonitorMessage, spark_protocol::ParseError>) + Send + 'static,
+{
+    let _ = m.stream.set_read_timeout(None);
+    std::thread::spawn(move || {
+        while let Ok(raw) = m.recv_raw() {
+            each(&raw, MonitorMessage::parse_bytes(&raw));
+        }
+    })
 }
 
 /// An agent that has built a robot: `(scene ...)`, the first perception, `(init ...)`.

@@ -8,7 +8,7 @@ use std::thread;
 use std::time::Duration;
 
 use spark_e2e::{Client, Server, handshake, mypos};
-use spark_protocol::monitor::{MonitorMessage, SceneState};
+use spark_protocol::monitor::SceneState;
 use spark_protocol::trainer::Team;
 
 const FLAGS: &[&str] = &["--sync", "--no-real-time", "--ground-truth"];
@@ -27,32 +27,29 @@ struct Watched {
 }
 
 /// A monitor reading every message in a thread, applying each to its scene.
-fn watch(mut m: Client) -> Arc<Mutex<Watched>> {
+fn watch(m: Client) -> Arc<Mutex<Watched>> {
     let writer = m.stream.try_clone().ok().map(|stream| Client { stream });
     let seen = Arc::new(Mutex::new(Watched {
         writer,
         ..Watched::default()
     }));
     let out = Arc::clone(&seen);
-    let _ = m.stream.set_read_timeout(None);
-    thread::spawn(move || {
-        while let Ok(raw) = m.recv_raw() {
-            let mut w = out.lock().unwrap();
-            match MonitorMessage::parse_bytes(&raw) {
-                Ok(msg) => {
-                    if msg.is_full() {
-                        w.full += 1;
-                        w.bytes_full = raw.len();
-                    } else {
-                        w.partial += 1;
-                        w.bytes_partial = raw.len();
-                    }
-                    if let Err(e) = w.state.update(msg) {
-                        w.errors.push(e.to_string());
-                    }
+    spark_e2e::read_monitor(m, move |raw, parsed| {
+        let mut w = out.lock().unwrap();
+        match parsed {
+            Ok(msg) => {
+                if msg.is_full() {
+                    w.full += 1;
+                    w.bytes_full = raw.len();
+                } else {
+                    w.partial += 1;
+                    w.bytes_partial = raw.len();
                 }
-                Err(e) => w.errors.push(format!("parse: {e}")),
+                if let Err(e) = w.state.update(msg) {
+                    w.errors.push(e.to_string());
+                }
             }
+            Err(e) => w.errors.push(format!("parse: {e}")),
         }
     });
     seen

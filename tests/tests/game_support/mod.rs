@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use spark_e2e::{Client, RECV_TIMEOUT, Server};
 use spark_protocol::PlayMode;
 use spark_protocol::agent::{GameState, Perception};
-use spark_protocol::monitor::{MonitorMessage, NodeKind, SceneState};
+use spark_protocol::monitor::{NodeKind, SceneState};
 
 /// What a watching monitor has seen so far.
 #[derive(Default)]
@@ -29,24 +29,21 @@ pub struct Monitor {
 
 impl Monitor {
     /// Watches `m` in a thread.
-    pub fn watch(mut m: Client) -> Monitor {
+    pub fn watch(m: Client) -> Monitor {
         let writer = Client {
             stream: m.stream.try_clone().expect("clone the monitor socket"),
         };
         let seen = Arc::new(Mutex::new(Watched::default()));
         let out = Arc::clone(&seen);
-        let _ = m.stream.set_read_timeout(None);
-        thread::spawn(move || {
-            while let Ok(raw) = m.recv_raw() {
-                let mut w = out.lock().unwrap();
-                match MonitorMessage::parse_bytes(&raw) {
-                    Ok(msg) => {
-                        if let Err(e) = w.state.update(msg) {
-                            w.errors.push(e.to_string());
-                        }
+        spark_e2e::read_monitor(m, move |_, parsed| {
+            let mut w = out.lock().unwrap();
+            match parsed {
+                Ok(msg) => {
+                    if let Err(e) = w.state.update(msg) {
+                        w.errors.push(e.to_string());
                     }
-                    Err(e) => w.errors.push(format!("parse: {e}")),
                 }
+                Err(e) => w.errors.push(format!("parse: {e}")),
             }
         });
         Monitor { writer, seen }

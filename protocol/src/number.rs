@@ -36,18 +36,24 @@ const DIGIT_PAIRS_LE: [u16; 100] = {
     table
 };
 
-/// 0 to 999 in ASCII without leading zeros, first digit in the low byte.
-const WHOLE_DIGITS: [u32; 1000] = {
-    let mut table = [0u32; 1000];
+/// 0 to 999 in ASCII without leading zeros and followed by the decimal point, first digit in
+/// the low byte, with the number of those bytes. 1024 entries so that an index masked with
+/// 1023 needs no bounds check.
+const WHOLE_AND_POINT: [(u32, u8); 1024] = {
+    let mut table = [(0u32, 0u8); 1024];
     let mut i = 0;
     while i < 1000 {
         let (h, t, o) = ((i / 100) as u32, (i / 10 % 10) as u32, (i % 10) as u32);
+        let (zero, point) = (b'0' as u32, b'.' as u32);
         table[i] = if i >= 100 {
-            (b'0' as u32 + h) | ((b'0' as u32 + t) << 8) | ((b'0' as u32 + o) << 16)
+            (
+                (zero + h) | ((zero + t) << 8) | ((zero + o) << 16) | (point << 24),
+                4,
+            )
         } else if i >= 10 {
-            (b'0' as u32 + t) | ((b'0' as u32 + o) << 8)
+            ((zero + t) | ((zero + o) << 8) | (point << 16), 3)
         } else {
-            b'0' as u32 + o
+            ((zero + o) | (point << 8), 2)
         };
         i += 1;
     }
@@ -223,6 +229,19 @@ pub fn write_f2<S: Sink + ?Sized>(out: &mut S, value: f64) {
     }
 }
 
+/// [`write_f2`] followed by the ASCII byte `then` (the space or parenthesis after a number):
+/// a short number and its separator still fit one word, so they go out in one store.
+#[inline(always)]
+pub(crate) fn write_f2_then<S: Sink + ?Sized>(out: &mut S, value: f64, then: u8) {
+    match short_f2(value) {
+        Some((word, len)) => out.push_word(word | (u64::from(then) << (8 * len)), len + 1),
+        None => {
+            write_f2_long(out, value);
+            out.push_ascii(then);
+        }
+    }
+}
+
 /// Rounds `magnitude * 100` to whole hundredths; `None` when that rounding is in doubt.
 ///
 /// Adding 2^52 rounds a smaller non-negative value to the nearest integer (the spacing of
@@ -295,15 +314,12 @@ fn write_f2_long<S: Sink + ?Sized>(out: &mut S, value: f64) {
 /// their number of digits from one number to the next.
 #[inline(always)]
 fn short_f2_digits(negative: bool, hundredths: u32) -> (u64, usize) {
-    let whole = hundredths / 100;
-    let fraction = DIGIT_PAIRS_LE[(hundredths - whole * 100) as usize];
-    let tail = u64::from(b'.') | (u64::from(fraction) << 8);
-    let digits = 1 + usize::from(whole >= 10) + usize::from(whole >= 100);
+    let fraction = u64::from(DIGIT_PAIRS_LE[(hundredths % 100) as usize]);
+    let (whole, whole_len) = WHOLE_AND_POINT[(hundredths / 100) as usize & 1023];
     let sign = usize::from(negative);
-    let head =
-        (u64::from(WHOLE_DIGITS[whole as usize]) << (8 * sign)) | (sign as u64 * u64::from(b'-'));
-    let len = sign + digits;
-    (head | (tail << (8 * len)), len + 3)
+    let head = (u64::from(whole) << (8 * sign)) | (sign as u64 * u64::from(b'-'));
+    let len = sign + usize::from(whole_len);
+    (head | (fraction << (8 * len)), len + 2)
 }
 
 /// Two decimal digits, `n < 100`.

@@ -4,9 +4,10 @@ use smol_str::SmolStr;
 
 use crate::decode::{atom, field_value, finish, integer, next, numbers};
 use crate::error::{ErrorKind, ParseError};
-use crate::number::{write_f2, write_i64};
+use crate::number::{write_f2, write_f2_then, write_i64};
 use crate::sexp::{Expr, Sexp};
 
+use super::write::push_name_then;
 use super::write_sexp;
 
 /// A point in the camera's spherical coordinates: distance in metres, horizontal and vertical
@@ -113,21 +114,19 @@ impl Vision {
             match item {
                 Seen::Object { name, pol } => {
                     out.push(b'(');
-                    out.extend_from_slice(name.as_bytes());
-                    out.push(b' ');
+                    push_name_then(out, name, b' ');
                     write_pol(out, pol);
                     out.push(b')');
                 }
                 Seen::Player(p) => {
                     out.extend_from_slice(b"(P (team ");
-                    out.extend_from_slice(p.team.as_bytes());
-                    out.extend_from_slice(b") (id ");
+                    push_name_then(out, &p.team, b')');
+                    out.extend_from_slice(b" (id ");
                     write_i64(out, p.id);
                     out.push(b')');
                     for (part, pol) in &p.parts {
                         out.extend_from_slice(b" (");
-                        out.extend_from_slice(part.as_bytes());
-                        out.push(b' ');
+                        push_name_then(out, part, b' ');
                         write_pol(out, pol);
                         out.push(b')');
                     }
@@ -156,12 +155,9 @@ impl Vision {
 
 fn write_pol(out: &mut Vec<u8>, pol: &Polar) {
     out.extend_from_slice(b"(pol ");
-    write_f2(out, pol.distance);
-    out.push(b' ');
-    write_f2(out, pol.horizontal);
-    out.push(b' ');
-    write_f2(out, pol.vertical);
-    out.push(b')');
+    write_f2_then(out, pol.distance, b' ');
+    write_f2_then(out, pol.horizontal, b' ');
+    write_f2_then(out, pol.vertical, b')');
 }
 
 fn write_vec3(out: &mut Vec<u8>, name: &str, v: &[f64; 3]) {

@@ -1,7 +1,7 @@
 //! Writing percepts in SimSpark's exact layout (facts sheet §1.3, §2): `%.2f` floats, one
 //! space after each name, sub-lists separated by single spaces.
 
-use crate::number::{write_f2, write_i64};
+use crate::number::{Sink, write_f2, write_f2_then, write_i64};
 
 use super::perception::{GameState, Percept, Speaker, Vector3Sensor};
 use super::write_sexp;
@@ -13,15 +13,52 @@ fn write_vec(out: &mut Vec<u8>, v: &[f64]) {
     }
 }
 
+/// Appends `name` and the ASCII byte `then`. A name of up to 7 bytes (nearly every name a
+/// perception holds) goes out as one word, gathered with two loads of fixed size, instead of
+/// through a `memcpy` call of variable size.
+#[inline(always)]
+pub(super) fn push_name_then(out: &mut Vec<u8>, name: &str, then: u8) {
+    let b = name.as_bytes();
+    let len = b.len();
+    let word = match len {
+        // The first, middle and last byte cover one to three bytes (and may coincide).
+        1..=3 => {
+            u64::from(b[0])
+                | (u64::from(b[len / 2]) << (8 * (len / 2)))
+                | (u64::from(b[len - 1]) << (8 * (len - 1)))
+        }
+        // Two overlapping 4-byte loads cover four to seven bytes.
+        4..=7 => {
+            let low = b.first_chunk::<4>().map_or(0, |c| u32::from_le_bytes(*c));
+            let high = b.last_chunk::<4>().map_or(0, |c| u32::from_le_bytes(*c));
+            u64::from(low) | (u64::from(high) << (8 * (len - 4)))
+        }
+        _ => {
+            out.extend_from_slice(b);
+            out.push(then);
+            return;
+        }
+    };
+    out.push_word(word | (u64::from(then) << (8 * len)), len + 1);
+}
+
+/// `X Y Z)`.
+pub(super) fn write_vec3_close(out: &mut Vec<u8>, v: &[f64; 3]) {
+    write_f2_then(out, v[0], b' ');
+    write_f2_then(out, v[1], b' ');
+    write_f2_then(out, v[2], b')');
+}
+
 fn write_sensor(out: &mut Vec<u8>, tag: &str, key: &str, s: &Vector3Sensor) {
     out.push(b'(');
     out.extend_from_slice(tag.as_bytes());
     out.extend_from_slice(b" (n ");
-    out.extend_from_slice(s.name.as_bytes());
-    out.extend_from_slice(b") (");
+    push_name_then(out, &s.name, b')');
+    out.extend_from_slice(b" (");
     out.extend_from_slice(key.as_bytes());
-    write_vec(out, &s.value);
-    out.extend_from_slice(b"))");
+    out.push(b' ');
+    write_vec3_close(out, &s.value);
+    out.push(b')');
 }
 
 /// Appends one percept.
@@ -29,8 +66,8 @@ pub(super) fn write_percept(out: &mut Vec<u8>, p: &Percept) {
     match p {
         Percept::Time(t) => {
             out.extend_from_slice(b"(time (now ");
-            write_f2(out, *t);
-            out.extend_from_slice(b"))");
+            write_f2_then(out, *t, b')');
+            out.push(b')');
         }
         Percept::GameState(gs) => write_game_state(out, gs),
         Percept::Hear(h) => {
@@ -53,28 +90,28 @@ pub(super) fn write_percept(out: &mut Vec<u8>, p: &Percept) {
         Percept::Accelerometer(s) => write_sensor(out, "ACC", "a", s),
         Percept::HingeJoint(j) => {
             out.extend_from_slice(b"(HJ (n ");
-            out.extend_from_slice(j.name.as_bytes());
-            out.extend_from_slice(b") (ax ");
-            write_f2(out, j.angle);
-            out.extend_from_slice(b"))");
+            push_name_then(out, &j.name, b')');
+            out.extend_from_slice(b" (ax ");
+            write_f2_then(out, j.angle, b')');
+            out.push(b')');
         }
         Percept::UniversalJoint(j) => {
             out.extend_from_slice(b"(UJ (n ");
-            out.extend_from_slice(j.name.as_bytes());
-            out.extend_from_slice(b") (ax1 ");
-            write_f2(out, j.angle1);
-            out.extend_from_slice(b") (ax2 ");
-            write_f2(out, j.angle2);
-            out.extend_from_slice(b"))");
+            push_name_then(out, &j.name, b')');
+            out.extend_from_slice(b" (ax1 ");
+            write_f2_then(out, j.angle1, b')');
+            out.extend_from_slice(b" (ax2 ");
+            write_f2_then(out, j.angle2, b')');
+            out.push(b')');
         }
         Percept::ForceResistance(f) => {
             out.extend_from_slice(b"(FRP (n ");
-            out.extend_from_slice(f.name.as_bytes());
-            out.extend_from_slice(b") (c");
-            write_vec(out, &f.point);
-            out.extend_from_slice(b") (f");
-            write_vec(out, &f.force);
-            out.extend_from_slice(b"))");
+            push_name_then(out, &f.name, b')');
+            out.extend_from_slice(b" (c ");
+            write_vec3_close(out, &f.point);
+            out.extend_from_slice(b" (f ");
+            write_vec3_close(out, &f.force);
+            out.push(b')');
         }
         Percept::Vision(v) => v.write(out),
         Percept::AgentState(s) => {

@@ -229,6 +229,14 @@ pub fn write_f2<S: Sink + ?Sized>(out: &mut S, value: f64) {
     }
 }
 
+/// `%.2f` of `value` and the ASCII byte `then` as one word and its length, when they fit (a
+/// magnitude below 999.9 that rounds unambiguously); `None` otherwise.
+#[inline(always)]
+pub(crate) fn short_f2_then(value: f64, then: u8) -> Option<(u64, usize)> {
+    let (word, len) = short_f2(value)?;
+    Some((word | (u64::from(then) << (8 * len)), len + 1))
+}
+
 /// [`write_f2`] followed by the ASCII byte `then` (the space or parenthesis after a number):
 /// a short number and its separator still fit one word, so they go out in one store.
 #[inline(always)]

@@ -5,6 +5,7 @@
 //! message the real server sent. Commands are written in the shortest exact form.
 
 mod canonical;
+mod chunk;
 mod command;
 mod ground_truth;
 mod interned;

@@ -4,9 +4,10 @@ use smol_str::SmolStr;
 
 use crate::decode::{atom, field_value, finish, integer, next, numbers};
 use crate::error::{ErrorKind, ParseError};
-use crate::number::{write_f2, write_f2_then, write_i64};
+use crate::number::{short_f2_then, write_f2, write_f2_then, write_i64};
 use crate::sexp::{Expr, Sexp};
 
+use super::chunk::{Chunk, name_then};
 use super::write::push_name_then;
 use super::write_sexp;
 
@@ -108,6 +109,10 @@ impl Vision {
         out.reserve(8 + 48 * self.items.len());
         out.extend_from_slice(b"(See ");
         for (i, item) in self.items.iter().enumerate() {
+            let space = (u64::from(b' '), usize::from(i > 0));
+            if write_short(out, item, space).is_some() {
+                continue;
+            }
             if i > 0 {
                 out.push(b' ');
             }
@@ -125,6 +130,16 @@ impl Vision {
                     write_i64(out, p.id);
                     out.push(b')');
                     for (part, pol) in &p.parts {
+                        if let (Some(part), Some(pol)) = (name_then(part, b' '), pol_words(pol)) {
+                            // At most 2 + 8 + 29 + 1 bytes.
+                            let mut c = Chunk::new();
+                            c.lit(b" (");
+                            c.put(part);
+                            put_pol(&mut c, pol);
+                            c.lit(b")");
+                            c.append_to(out);
+                            continue;
+                        }
                         out.extend_from_slice(b" (");
                         push_name_then(out, part, b' ');
                         write_pol(out, pol);
@@ -151,6 +166,56 @@ impl Vision {
         }
         out.push(b')');
     }
+}
+
+/// A landmark or a line whose name and numbers are all short, with the space before it
+/// (`space` is that space and its length, 0 or 1), as one [`Chunk`]; `None`, having written
+/// nothing, for anything else.
+#[inline(always)]
+fn write_short(out: &mut Vec<u8>, item: &Seen, space: (u64, usize)) -> Option<()> {
+    let mut c = Chunk::new();
+    c.put(space);
+    match item {
+        Seen::Object { name, pol } => {
+            let (name, pol) = (name_then(name, b' ')?, pol_words(pol)?);
+            // At most 1 + 1 + 8 + 29 + 1 bytes.
+            c.lit(b"(");
+            c.put(name);
+            put_pol(&mut c, pol);
+            c.lit(b")");
+        }
+        Seen::Line(a, b) => {
+            let (a, b) = (pol_words(a)?, pol_words(b)?);
+            // At most 1 + 3 + 29 + 1 + 29 + 1 = 64 bytes, the chunk's capacity.
+            c.lit(b"(L ");
+            put_pol(&mut c, a);
+            c.lit(b" ");
+            put_pol(&mut c, b);
+            c.lit(b")");
+        }
+        _ => return None,
+    }
+    c.append_to(out);
+    Some(())
+}
+
+/// The three numbers of a `pol` with the space or parenthesis after each, if all are short.
+#[inline(always)]
+fn pol_words(pol: &Polar) -> Option<[(u64, usize); 3]> {
+    Some([
+        short_f2_then(pol.distance, b' ')?,
+        short_f2_then(pol.horizontal, b' ')?,
+        short_f2_then(pol.vertical, b')')?,
+    ])
+}
+
+/// `(pol D H V)`: at most 5 + 3 * 8 bytes.
+#[inline(always)]
+fn put_pol(c: &mut Chunk, [d, h, v]: [(u64, usize); 3]) {
+    c.lit(b"(pol ");
+    c.put(d);
+    c.put(h);
+    c.put(v);
 }
 
 fn write_pol(out: &mut Vec<u8>, pol: &Polar) {

@@ -1,7 +1,9 @@
 //! Writing percepts in SimSpark's exact layout (facts sheet §1.3, §2): `%.2f` floats, one
 //! space after each name, sub-lists separated by single spaces.
 
-use crate::number::{Sink, write_f2, write_f2_then, write_i64};
+use crate::number::{Sink, short_f2_then, write_f2, write_f2_then, write_i64};
+
+use super::chunk::{Chunk, name_then};
 
 use super::perception::{GameState, Percept, Speaker, Vector3Sensor};
 use super::write_sexp;
@@ -13,33 +15,16 @@ fn write_vec(out: &mut Vec<u8>, v: &[f64]) {
     }
 }
 
-/// Appends `name` and the ASCII byte `then`. A name of up to 7 bytes (nearly every name a
-/// perception holds) goes out as one word, gathered with two loads of fixed size, instead of
-/// through a `memcpy` call of variable size.
+/// Appends `name` and the ASCII byte `then`; a short name goes out as one word.
 #[inline(always)]
 pub(super) fn push_name_then(out: &mut Vec<u8>, name: &str, then: u8) {
-    let b = name.as_bytes();
-    let len = b.len();
-    let word = match len {
-        // The first, middle and last byte cover one to three bytes (and may coincide).
-        1..=3 => {
-            u64::from(b[0])
-                | (u64::from(b[len / 2]) << (8 * (len / 2)))
-                | (u64::from(b[len - 1]) << (8 * (len - 1)))
-        }
-        // Two overlapping 4-byte loads cover four to seven bytes.
-        4..=7 => {
-            let low = b.first_chunk::<4>().map_or(0, |c| u32::from_le_bytes(*c));
-            let high = b.last_chunk::<4>().map_or(0, |c| u32::from_le_bytes(*c));
-            u64::from(low) | (u64::from(high) << (8 * (len - 4)))
-        }
-        _ => {
-            out.extend_from_slice(b);
+    match name_then(name, then) {
+        Some((word, len)) => out.push_word(word, len),
+        None => {
+            out.extend_from_slice(name.as_bytes());
             out.push(then);
-            return;
         }
-    };
-    out.push_word(word | (u64::from(then) << (8 * len)), len + 1);
+    }
 }
 
 /// `X Y Z)`.
@@ -89,6 +74,19 @@ pub(super) fn write_percept(out: &mut Vec<u8>, p: &Percept) {
         Percept::Gyro(s) => write_sensor(out, "GYR", "rt", s),
         Percept::Accelerometer(s) => write_sensor(out, "ACC", "a", s),
         Percept::HingeJoint(j) => {
+            if let (Some(name), Some(angle)) =
+                (name_then(&j.name, b')'), short_f2_then(j.angle, b')'))
+            {
+                // At most 7 + 8 + 5 + 8 + 1 bytes.
+                let mut c = Chunk::new();
+                c.lit(b"(HJ (n ");
+                c.put(name);
+                c.lit(b" (ax ");
+                c.put(angle);
+                c.lit(b")");
+                c.append_to(out);
+                return;
+            }
             out.extend_from_slice(b"(HJ (n ");
             push_name_then(out, &j.name, b')');
             out.extend_from_slice(b" (ax ");

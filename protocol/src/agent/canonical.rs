@@ -103,21 +103,25 @@ impl<'a> Cursor<'a> {
         std::str::from_utf8(self.word()?).ok()
     }
 
-    /// A name kept in the percept: one of the names every perception repeats, or a copy.
+    /// A name kept in the percept (one of the names every perception repeats, or a copy)
+    /// and the byte `end` after it.
     #[inline(always)]
-    fn name(&mut self) -> Option<SmolStr> {
-        match self.interned() {
-            Some(name) => Some(name),
-            None => self.text().map(smol),
+    fn name_then(&mut self, end: u8) -> Option<SmolStr> {
+        if let Some(name) = self.interned_then(end) {
+            return Some(name);
         }
+        let name = smol(self.text()?);
+        self.byte(end)?;
+        Some(name)
     }
 
-    /// One of the names every perception repeats, if it comes next.
+    /// One of the names every perception repeats and the byte `end` after it, if they come
+    /// next.
     #[inline(always)]
-    fn interned(&mut self) -> Option<SmolStr> {
+    fn interned_then(&mut self, end: u8) -> Option<SmolStr> {
         let &window = self.rest().first_chunk::<8>()?;
-        let (name, len) = interned::lookup(u64::from_le_bytes(window))?;
-        self.pos += len;
+        let (name, len) = interned::lookup(u64::from_le_bytes(window), end)?;
+        self.pos += len + 1;
         Some(SmolStr::new_static(name))
     }
 
@@ -198,9 +202,7 @@ impl<'a> Cursor<'a> {
     #[inline(always)]
     fn sensor_name(&mut self) -> Option<SmolStr> {
         self.lit(b"(n ")?;
-        let name = self.name()?;
-        self.byte(b')')?;
-        Some(name)
+        self.name_then(b')')
     }
 }
 
@@ -247,8 +249,8 @@ pub(super) fn parse(bytes: &[u8]) -> Option<Vec<Percept>> {
 fn percept(c: &mut Cursor<'_>, out: &mut Vec<Percept>) -> Option<()> {
     // Hinge joints are most of a Nao's percepts: tried first, by their whole opening.
     if c.eat(b"(HJ (n ") {
-        let name = c.name()?;
-        c.lit(b") (ax ")?;
+        let name = c.name_then(b')')?;
+        c.lit(b" (ax ")?;
         let angle = c.number_then(b')')?;
         c.byte(b')')?;
         out.push(Percept::HingeJoint(HingeJoint { name, angle }));
@@ -346,8 +348,7 @@ fn game_state(c: &mut Cursor<'_>) -> Option<GameState> {
 
 /// `TEAM T self|DIR MSG)` (the labelled form; the old unlabelled one takes the general path).
 fn hear(c: &mut Cursor<'_>) -> Option<Hear> {
-    let team = c.name()?;
-    c.byte(b' ')?;
+    let team = c.name_then(b' ')?;
     let time = c.number()?;
     c.byte(b' ')?;
     let speaker = match c.word()? {
@@ -355,8 +356,7 @@ fn hear(c: &mut Cursor<'_>) -> Option<Hear> {
         who => Speaker::Direction(parse_f64(std::str::from_utf8(who).ok()?)?),
     };
     c.byte(b' ')?;
-    let message = c.name()?;
-    c.byte(b')')?;
+    let message = c.name_then(b')')?;
     Some(Hear {
         team: Some(team),
         time,
@@ -387,15 +387,18 @@ fn vision(c: &mut Cursor<'_>) -> Option<Vision> {
             player(c, &mut last_team)?
         } else {
             c.byte(b'(')?;
-            let name = match c.interned() {
+            let name = match c.interned_then(b' ') {
                 Some(name) => name,
                 // The reserved names are not interned, so only a copied name needs the test.
-                None => match c.word()? {
-                    b"P" | b"L" | b"mypos" | b"ballpos" | b"myorien" | b"myorn" => return None,
-                    word => smol(std::str::from_utf8(word).ok()?),
-                },
+                None => {
+                    let name = match c.word()? {
+                        b"P" | b"L" | b"mypos" | b"ballpos" | b"myorien" | b"myorn" => return None,
+                        word => smol(std::str::from_utf8(word).ok()?),
+                    };
+                    c.byte(b' ')?;
+                    name
+                }
             };
-            c.byte(b' ')?;
             let pol = c.polar()?;
             Seen::Object { name, pol }
         };
@@ -416,16 +419,16 @@ fn player(c: &mut Cursor<'_>, last_team: &mut Option<SmolStr>) -> Option<Seen> {
                 .strip_prefix(t.as_bytes())
                 .is_some_and(|r| r.first() == Some(&b')')) =>
         {
-            c.pos += t.len();
+            c.pos += t.len() + 1;
             t.clone()
         }
         _ => {
-            let t = c.name()?;
+            let t = c.name_then(b')')?;
             *last_team = Some(t.clone());
             t
         }
     };
-    c.lit(b") (id ")?;
+    c.lit(b" (id ")?;
     let id = c.integer()?;
     c.byte(b')')?;
     // A Nao shows at most five parts: one allocation.
@@ -437,9 +440,7 @@ fn player(c: &mut Cursor<'_>, last_team: &mut Option<SmolStr>) -> Option<Seen> {
         } else if c.eat(b"llowerarm ") {
             SmolStr::new_static("llowerarm")
         } else {
-            let part = c.name()?;
-            c.byte(b' ')?;
-            part
+            c.name_then(b' ')?
         };
         parts.push((part, c.polar()?));
         c.byte(b')')?;

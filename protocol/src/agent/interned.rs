@@ -68,13 +68,12 @@ fn flag_bytes(word: u64, b: u8) -> u64 {
     x.wrapping_sub(ONES) & !x & HIGHS
 }
 
-/// Looks up the name at the start of `window` (8 message bytes, the first lowest), which in
-/// SimSpark's layout ends at a space or `)`. Returns the name and its length, or `None` when
-/// the bytes up to the first space or `)` are not one of the names.
+/// Looks up the name at the start of `window` (8 message bytes, the first lowest) that ends
+/// at the byte `end` (a space or `)` in SimSpark's layout). Returns the name and its length,
+/// or `None` when the bytes before the first `end` are not one of the names.
 #[inline(always)]
-pub(super) fn lookup(window: u64) -> Option<(&'static str, usize)> {
-    let ends = flag_bytes(window, b' ') | flag_bytes(window, b')');
-    let len = (ends.trailing_zeros() / 8) as usize;
+pub(super) fn lookup(window: u64, end: u8) -> Option<(&'static str, usize)> {
+    let len = (flag_bytes(window, end).trailing_zeros() / 8) as usize;
     if len == 0 || len > 7 {
         return None;
     }
@@ -96,24 +95,30 @@ mod tests {
     #[test]
     fn every_name_is_found_and_nothing_else() {
         for name in NAMES {
-            for end in [") (ax 1", " (pol 1"] {
-                let text = format!("{name}{end}");
-                assert_eq!(lookup(window(&text)), Some((name, name.len())), "{text}");
+            for (rest, end) in [(") (ax 1", b')'), (" (pol 1", b' ')] {
+                let text = format!("{name}{rest}");
+                assert_eq!(
+                    lookup(window(&text), end),
+                    Some((name, name.len())),
+                    "{text}"
+                );
             }
         }
-        for text in [
-            "hj3) (ax",
-            "hj1x) (a",
-            "hj1\t) (a",
-            "Hj1) (ax",
-            "torsos) ",
-            "rlowerarm ",
-            "\0\0\0) (ax",
-            "(n hj1) ",
-            "rlj12345",
-            " hj1) (a",
+        for (text, end) in [
+            ("hj3) (ax", b')'),
+            ("hj1x) (a", b')'),
+            ("hj1\t) (a", b')'),
+            ("Hj1) (ax", b')'),
+            ("torsos) ", b')'),
+            ("rlowerarm ", b' '),
+            ("\0\0\0) (ax", b')'),
+            ("(n hj1) ", b')'),
+            ("rlj12345", b')'),
+            (" hj1) (a", b')'),
+            ("hj1 ) (a", b')'),
+            ("hj1) (ax", b' '),
         ] {
-            assert_eq!(lookup(window(text)), None, "{text:?}");
+            assert_eq!(lookup(window(text), end), None, "{text:?}");
         }
     }
 }

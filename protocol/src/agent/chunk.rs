@@ -44,6 +44,27 @@ impl Chunk {
         self.put((pack(text), N));
     }
 
+    /// Appends a name of up to 15 bytes and the ASCII byte `then` (at most 16 bytes); `None`
+    /// for a longer or empty name, after which the chunk must be dropped.
+    #[inline(always)]
+    pub(super) fn put_name(&mut self, name: &str, then: u8) -> Option<()> {
+        if let Some(word) = name_then(name, then) {
+            self.put(word);
+            return Some(());
+        }
+        // Eight bytes, then the rest from a second load that ends with the name.
+        let b = name.as_bytes();
+        let rest = b.len().checked_sub(8).filter(|&r| r < 8)?;
+        let first = u64::from_le_bytes(*b.first_chunk::<8>()?);
+        // Nothing is left of an 8-byte name (a shift by 64 is none).
+        let last = u64::from_le_bytes(*b.last_chunk::<8>()?)
+            .checked_shr(8 * (8 - rest) as u32)
+            .unwrap_or(0);
+        self.put((first, 8));
+        self.put((last | (u64::from(then) << (8 * rest)), rest + 1));
+        Some(())
+    }
+
     /// Appends the piece to `out`.
     #[inline(always)]
     pub(super) fn append_to(&self, out: &mut Vec<u8>) {
@@ -103,6 +124,14 @@ mod tests {
         let mut out = b"x".to_vec();
         c.append_to(&mut out);
         assert_eq!(out, b"x(HJ (n a ab abc abcd abcdefg ");
+        let mut c = Chunk::new();
+        for name in ["abcdefgh", "rlowerarm", "abcdefghijklmno"] {
+            c.put_name(name, b')').unwrap();
+        }
+        assert!(c.put_name("abcdefghijklmnop", b')').is_none());
+        let mut out = Vec::new();
+        c.append_to(&mut out);
+        assert_eq!(out, b"abcdefgh)rlowerarm)abcdefghijklmno)");
         assert_eq!(name_then("abcdefgh", b' '), None);
         assert_eq!(name_then("", b' '), None);
     }

@@ -7,7 +7,7 @@ use crate::error::{ErrorKind, ParseError};
 use crate::number::{short_f2_then, write_f2, write_f2_then, write_i64};
 use crate::sexp::{Expr, Sexp};
 
-use super::chunk::{Chunk, name_then};
+use super::chunk::Chunk;
 use super::write::push_name_then;
 use super::write_sexp;
 
@@ -130,14 +130,7 @@ impl Vision {
                     write_i64(out, p.id);
                     out.push(b')');
                     for (part, pol) in &p.parts {
-                        if let (Some(part), Some(pol)) = (name_then(part, b' '), pol_words(pol)) {
-                            // At most 2 + 8 + 29 + 1 bytes.
-                            let mut c = Chunk::new();
-                            c.lit(b" (");
-                            c.put(part);
-                            put_pol(&mut c, pol);
-                            c.lit(b")");
-                            c.append_to(out);
+                        if write_short_part(out, part, pol).is_some() {
                             continue;
                         }
                         out.extend_from_slice(b" (");
@@ -177,10 +170,10 @@ fn write_short(out: &mut Vec<u8>, item: &Seen, space: (u64, usize)) -> Option<()
     c.put(space);
     match item {
         Seen::Object { name, pol } => {
-            let (name, pol) = (name_then(name, b' ')?, pol_words(pol)?);
-            // At most 1 + 1 + 8 + 29 + 1 bytes.
+            let pol = pol_words(pol)?;
+            // At most 1 + 1 + 16 + 29 + 1 bytes.
             c.lit(b"(");
-            c.put(name);
+            c.put_name(name, b' ')?;
             put_pol(&mut c, pol);
             c.lit(b")");
         }
@@ -195,6 +188,21 @@ fn write_short(out: &mut Vec<u8>, item: &Seen, space: (u64, usize)) -> Option<()
         }
         _ => return None,
     }
+    c.append_to(out);
+    Some(())
+}
+
+/// ` (PART (pol D H V))` of a robot with a name of up to 15 bytes and short numbers, as one
+/// [`Chunk`]; `None`, having written nothing, otherwise.
+#[inline(always)]
+fn write_short_part(out: &mut Vec<u8>, part: &str, pol: &Polar) -> Option<()> {
+    let pol = pol_words(pol)?;
+    // At most 2 + 16 + 29 + 1 bytes.
+    let mut c = Chunk::new();
+    c.lit(b" (");
+    c.put_name(part, b' ')?;
+    put_pol(&mut c, pol);
+    c.lit(b")");
     c.append_to(out);
     Some(())
 }

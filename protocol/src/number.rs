@@ -433,6 +433,12 @@ fn write_non_finite<S: Sink + ?Sized>(out: &mut S, value: f64) {
 
 /// Appends an integer in decimal.
 pub fn write_i64<S: Sink + ?Sized>(out: &mut S, value: i64) {
+    // Scores, uniform numbers and ids: 0 to 999 from the table, without its decimal point.
+    if let Ok(small @ 0..1000) = usize::try_from(value) {
+        let (digits, len) = WHOLE_AND_POINT[small];
+        out.push_word(u64::from(digits), usize::from(len) - 1);
+        return;
+    }
     if value < 0 {
         out.push_ascii(b'-');
     }
@@ -488,6 +494,17 @@ mod tests {
         assert_eq!(f2(1e20), "100000000000000000000.00");
         assert_eq!(f2(f64::NAN), "nan");
         assert_eq!(f2(f64::NEG_INFINITY), "-inf");
+    }
+
+    #[test]
+    fn integers_in_text_and_bytes() {
+        for v in [0, 7, 42, 999, 1000, 12345, -1, -999, i64::MIN, i64::MAX] {
+            let (mut text, mut bytes) = (String::from("x"), b"x".to_vec());
+            write_i64(&mut text, v);
+            write_i64(&mut bytes, v);
+            assert_eq!(text, format!("x{v}"));
+            assert_eq!(bytes, text.as_bytes());
+        }
     }
 
     #[test]

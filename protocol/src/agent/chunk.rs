@@ -38,10 +38,16 @@ impl Chunk {
         self.len = at + len.min(8);
     }
 
-    /// Appends a fixed text of up to 8 bytes.
+    /// Appends a fixed text of up to 16 bytes.
     #[inline(always)]
     pub(super) fn lit<const N: usize>(&mut self, text: &[u8; N]) {
-        self.put((pack(text), N));
+        if N <= 8 {
+            self.put((pack(text), N));
+        } else {
+            let (head, tail) = text.split_at(8.min(N));
+            self.put((pack(head), 8));
+            self.put((pack(tail), N - 8));
+        }
     }
 
     /// Appends a name of up to 15 bytes and the ASCII byte `then` (at most 16 bytes); `None`

@@ -5,7 +5,7 @@ use crate::number::{Sink, short_f2_then, write_f2, write_f2_then, write_i64};
 
 use super::chunk::{Chunk, name_then};
 
-use super::perception::{GameState, Percept, Speaker, Vector3Sensor};
+use super::perception::{ForceResistance, GameState, Percept, Speaker, Vector3Sensor};
 use super::write_sexp;
 
 fn write_vec(out: &mut Vec<u8>, v: &[f64]) {
@@ -34,6 +34,58 @@ pub(super) fn write_vec3_close(out: &mut Vec<u8>, v: &[f64; 3]) {
     write_f2_then(out, v[2], b')');
 }
 
+/// Three short numbers and their separators (`X Y Z)`), if all are short.
+#[inline(always)]
+fn vec3_words(v: &[f64; 3]) -> Option<[(u64, usize); 3]> {
+    Some([
+        short_f2_then(v[0], b' ')?,
+        short_f2_then(v[1], b' ')?,
+        short_f2_then(v[2], b')')?,
+    ])
+}
+
+/// `HEAD NAME) KEY X Y Z))` as one [`Chunk`] (`HEAD` like `(GYR (n `, `KEY` like ` (rt `)
+/// when the name and numbers are short; `None`, having written nothing, otherwise.
+#[inline(always)]
+fn write_short_sensor<const H: usize, const K: usize>(
+    out: &mut Vec<u8>,
+    head: &[u8; H],
+    key: &[u8; K],
+    s: &Vector3Sensor,
+) -> Option<()> {
+    let (name, value) = (name_then(&s.name, b')')?, vec3_words(&s.value)?);
+    // At most 8 + 8 + 5 + 24 + 1 bytes.
+    let mut c = Chunk::new();
+    c.lit(head);
+    c.put(name);
+    c.lit(key);
+    value.into_iter().for_each(|w| c.put(w));
+    c.lit(b")");
+    c.append_to(out);
+    Some(())
+}
+
+/// `(FRP (n NAME) (c X Y Z) (f X Y Z))` as two [`Chunk`]s when the name and numbers are
+/// short; `None`, having written nothing, otherwise.
+#[inline(always)]
+fn write_short_force(out: &mut Vec<u8>, f: &ForceResistance) -> Option<()> {
+    let name = name_then(&f.name, b')')?;
+    let (point, force) = (vec3_words(&f.point)?, vec3_words(&f.force)?);
+    // At most 8 + 8 + 4 + 24 bytes, then 4 + 24 + 1.
+    let mut c = Chunk::new();
+    c.lit(b"(FRP (n ");
+    c.put(name);
+    c.lit(b" (c ");
+    point.into_iter().for_each(|w| c.put(w));
+    c.append_to(out);
+    let mut c = Chunk::new();
+    c.lit(b" (f ");
+    force.into_iter().for_each(|w| c.put(w));
+    c.lit(b")");
+    c.append_to(out);
+    Some(())
+}
+
 fn write_sensor(out: &mut Vec<u8>, tag: &str, key: &str, s: &Vector3Sensor) {
     out.push(b'(');
     out.extend_from_slice(tag.as_bytes());
@@ -50,6 +102,14 @@ fn write_sensor(out: &mut Vec<u8>, tag: &str, key: &str, s: &Vector3Sensor) {
 pub(super) fn write_percept(out: &mut Vec<u8>, p: &Percept) {
     match p {
         Percept::Time(t) => {
+            if let Some(t) = short_f2_then(*t, b')') {
+                let mut c = Chunk::new();
+                c.lit(b"(time (now ");
+                c.put(t);
+                c.lit(b")");
+                c.append_to(out);
+                return;
+            }
             out.extend_from_slice(b"(time (now ");
             write_f2_then(out, *t, b')');
             out.push(b')');
@@ -71,8 +131,16 @@ pub(super) fn write_percept(out: &mut Vec<u8>, p: &Percept) {
             out.extend_from_slice(h.message.as_bytes());
             out.push(b')');
         }
-        Percept::Gyro(s) => write_sensor(out, "GYR", "rt", s),
-        Percept::Accelerometer(s) => write_sensor(out, "ACC", "a", s),
+        Percept::Gyro(s) => {
+            if write_short_sensor(out, b"(GYR (n ", b" (rt ", s).is_none() {
+                write_sensor(out, "GYR", "rt", s);
+            }
+        }
+        Percept::Accelerometer(s) => {
+            if write_short_sensor(out, b"(ACC (n ", b" (a ", s).is_none() {
+                write_sensor(out, "ACC", "a", s);
+            }
+        }
         Percept::HingeJoint(j) => {
             if let (Some(name), Some(angle)) =
                 (name_then(&j.name, b')'), short_f2_then(j.angle, b')'))
@@ -103,6 +171,9 @@ pub(super) fn write_percept(out: &mut Vec<u8>, p: &Percept) {
             out.push(b')');
         }
         Percept::ForceResistance(f) => {
+            if write_short_force(out, f).is_some() {
+                return;
+            }
             out.extend_from_slice(b"(FRP (n ");
             push_name_then(out, &f.name, b')');
             out.extend_from_slice(b" (c ");

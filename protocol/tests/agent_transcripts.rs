@@ -18,6 +18,16 @@ fn every_recorded_perception_round_trips_byte_for_byte() {
             r.file,
             r.line
         );
+        // The fast path for SimSpark's layout and the general decoder read the same thing.
+        let doc = spark_protocol::Document::parse(&r.payload).unwrap();
+        let general = Perception::from_document(&doc).unwrap();
+        assert_eq!(
+            format!("{p:?}"),
+            format!("{general:?}"),
+            "{}:{}",
+            r.file,
+            r.line
+        );
         let mut out = String::new();
         p.write(&mut out);
         assert_eq!(out, r.payload, "{}:{}", r.file, r.line);

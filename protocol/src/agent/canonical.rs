@@ -222,8 +222,9 @@ fn number_at(rest: &[u8]) -> Option<(f64, usize)> {
     Some((value, len))
 }
 
-/// A name as a `SmolStr`. Every name SimSpark sends fits inline; `new_inline` copies it in a
-/// short loop, where `SmolStr::new` goes through a call and a `memcpy` of variable size.
+/// A name as a `SmolStr`. Every name SimSpark sends fits inline; `new_inline` is inlined here,
+/// where `SmolStr::new` is an out-of-line call that first tests for its shared whitespace
+/// strings.
 #[inline(always)]
 fn smol(name: &str) -> SmolStr {
     if name.len() <= 23 {

@@ -57,6 +57,11 @@ pub struct Config {
     /// rapier solver iterations per physics step
     /// ([`crate::world::WorldConfig::solver_iterations`]).
     pub solver_iterations: usize,
+    /// PGS iterations inside each solver iteration
+    /// ([`crate::world::WorldConfig::pgs_iterations`]).
+    pub pgs_iterations: usize,
+    /// How robots are split into multibodies ([`crate::world::Articulation`]).
+    pub articulation: crate::world::Articulation,
     /// The referee's parameters (SimSpark's `naosoccersim.rb` values unless the file's
     /// `[rules]` table or a rule flag changes them).
     pub rules: crate::game::Rules,
@@ -84,6 +89,8 @@ impl Default for Config {
             record_step: crate::record::DEFAULT_STEP,
             substeps: crate::world::WorldConfig::default().substeps,
             solver_iterations: crate::world::WorldConfig::default().solver_iterations,
+            pgs_iterations: crate::world::WorldConfig::default().pgs_iterations,
+            articulation: crate::world::WorldConfig::default().articulation,
             rules: crate::game::Rules::default(),
         }
     }
@@ -95,6 +102,8 @@ impl Config {
         crate::world::WorldConfig {
             substeps: self.substeps,
             solver_iterations: self.solver_iterations,
+            pgs_iterations: self.pgs_iterations,
+            articulation: self.articulation,
             ..crate::world::WorldConfig::default()
         }
     }
@@ -198,6 +207,8 @@ struct FileConfig {
     record_step: Option<f64>,
     substeps: Option<usize>,
     solver_iterations: Option<usize>,
+    pgs_iterations: Option<usize>,
+    articulation: Option<String>,
     rules: Option<RuleSettings>,
 }
 
@@ -302,6 +313,13 @@ pub struct Flags {
     /// rapier solver iterations per physics step [default: 1].
     #[arg(long, value_name = "N")]
     pub solver_iterations: Option<usize>,
+    /// PGS iterations inside each solver iteration [default: 8].
+    #[arg(long, value_name = "N")]
+    pub pgs_iterations: Option<usize>,
+    /// `limbs`: torso, legs and arms as five multibodies, the limbs welded to the torso;
+    /// `whole`: one multibody per robot (1.7 times the cost) [default: limbs].
+    #[arg(long, value_name = "limbs|whole")]
+    pub articulation: Option<crate::world::Articulation>,
     /// Length of a half in simulated seconds [default: 300]; more rules in the config file's
     /// `[rules]` table.
     #[arg(long, value_name = "SECONDS")]
@@ -472,6 +490,27 @@ impl Flags {
         }
         if let Some(v) = self.solver_iterations {
             c.solver_iterations = v;
+        }
+        if let Some(v) = file.pgs_iterations {
+            c.pgs_iterations = v;
+        }
+        if let Some(v) = self.pgs_iterations {
+            c.pgs_iterations = v;
+        }
+        if let Some(v) = &file.articulation {
+            c.articulation = v.parse().map_err(|_| ConfigError::Invalid {
+                name: "articulation",
+                why: "must be limbs or whole",
+            })?;
+        }
+        if let Some(v) = self.articulation {
+            c.articulation = v;
+        }
+        if !(1..=64).contains(&c.pgs_iterations) {
+            return Err(ConfigError::Invalid {
+                name: "pgs-iterations",
+                why: "must be 1 to 64",
+            });
         }
         if !(1..=64).contains(&c.substeps) {
             return Err(ConfigError::Invalid {

@@ -177,3 +177,23 @@ fn rules_from_the_file_under_the_rule_flags() {
     ));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn articulation_and_pgs_iterations() {
+    use crate::world::Articulation;
+    let c = parse(&[]);
+    assert_eq!((c.articulation, c.pgs_iterations), (Articulation::Limbs, 8));
+    let c = parse(&["--articulation", "whole", "--pgs-iterations", "2"]);
+    assert_eq!((c.articulation, c.pgs_iterations), (Articulation::Whole, 2));
+    let w = c.world_config();
+    assert_eq!((w.articulation, w.pgs_iterations), (Articulation::Whole, 2));
+    assert!(Cli::try_parse_from(["spark-server", "--articulation", "legs"]).is_err());
+    let cli = Cli::try_parse_from(["spark-server", "--pgs-iterations", "0"]).unwrap();
+    assert!(matches!(
+        cli.flags.resolve(),
+        Err(ConfigError::Invalid {
+            name: "pgs-iterations",
+            ..
+        })
+    ));
+}

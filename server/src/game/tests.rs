@@ -189,8 +189,9 @@ fn crossed_legs_freeze_the_leg_joints_for_a_second() {
     game.trainer_play_mode(&mut world, PlayMode::PlayOn);
     run(&mut game, &mut world, &players, 5);
     assert!(game.recent_fouls().is_empty());
-    // Knock-kneed as far as the hip rolls go: the legs overlap by more than 4 cm.
-    let pose = [("llj2", -25f64.to_radians()), ("rlj2", 25f64.to_radians())];
+    // Knock-kneed to a degree inside the hip rolls' stops (at a stop the range guard would
+    // ignore the command after the thaw, as SimSpark does): the legs overlap by more than 4 cm.
+    let pose = [("llj2", -24f64.to_radians()), ("rlj2", 24f64.to_radians())];
     world.set_joint_angles(id, &pose, false).unwrap();
     assert!(!world.self_collisions(id, 0.04).is_empty());
     game.update(&mut world, &players, 0.02);

@@ -1,6 +1,16 @@
-//! Model → multibody: one rapier multibody per robot, rooted at the torso, built generically from
-//! a spark-rsg [`PhysicsView`] (any Nao type, or any other tree of hinge, universal and fixed
+//! Model → multibodies: rapier multibodies rooted at the torso, built generically from a
+//! spark-rsg [`PhysicsView`] (any Nao type, or any other tree of hinge, universal and fixed
 //! joints).
+//!
+//! With [`super::WorldConfig::split_limbs`] each limb (a hinge on the torso carrying at least
+//! [`LIMB_MIN_DOFS`] DoFs: the Nao's legs and arms) is its own multibody. rapier's multibody
+//! step builds a dense mass matrix over all DoFs of a multibody for every link (cost ~ links ×
+//! DoFs²), so one 28-DoF Nao costs several times what an 8-DoF torso and four limbs do.
+//! A limb's multibody is rooted at a small virtual body on the limb's first hinge, welded to
+//! the torso by one fixed impulse joint; the hinge itself stays a multibody DoF, so its servo
+//! is the same implicit damping as every other joint's. (rapier 0.36's velocity motor on an
+//! impulse joint whose body belongs to a multibody has no effect, and the weld converges
+//! only with several PGS iterations: [`super::WorldConfig::pgs_iterations`].)
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
@@ -42,6 +52,14 @@ pub(crate) struct Dof {
     pub(crate) v_cmd: f64,
     /// Frozen by the self-collision rule: held at zero velocity, commands ignored.
     pub(crate) frozen: bool,
+}
+
+/// One multibody of a robot: the torso's, or a limb's welded to its parent.
+pub(crate) struct Tree {
+    /// Index in [`Robot::links`] of its root.
+    pub(crate) root: usize,
+    /// For a limb: the body its root is welded to and the root's pose in that body's frame.
+    pub(crate) weld: Option<(RigidBodyHandle, Isometry3<f64>)>,
 }
 
 /// Joint kinds the world simulates.
@@ -125,9 +143,17 @@ pub(crate) struct Robot {
     /// Accelerometer value of the last cycle and of the one before (torso frame).
     pub(crate) acc: [f64; 3],
     pub(crate) acc_prev: [f64; 3],
-    /// Per-DoF (assembly id, damping) of the current substep; reused by the motor update.
-    pub(crate) damping_scratch: Vec<(Option<usize>, f64)>,
+    /// The robot's multibodies, the torso's first, then the limbs' in tree order (a parent's
+    /// before its children's).
+    pub(crate) trees: Vec<Tree>,
+    /// Per-DoF (multibody, assembly id, damping) of the current substep; reused by the motor
+    /// update.
+    pub(crate) damping_scratch: Vec<(MultibodyIndex, usize, f64)>,
 }
+
+/// A limb gets its own multibody when the hinge joining it to the torso carries at least this
+/// many DoFs (itself included): the Nao's legs (6-7) and arms (4), not its head (2).
+pub(crate) const LIMB_MIN_DOFS: usize = 3;
 
 /// Builds the robot with its torso at the origin in the model's orientation. The caller places it.
 pub(crate) fn build_robot(
@@ -135,6 +161,7 @@ pub(crate) fn build_robot(
     model: &PhysicsView,
     group_bit: u32,
     friction: f64,
+    split_limbs: bool,
 ) -> Result<Robot, WorldError> {
     let bad = |m: String| Err(WorldError::InvalidModel(m));
     if model.bodies.is_empty() {
@@ -218,8 +245,9 @@ pub(crate) fn build_robot(
         }
     }
 
-    // Joints, inserted from the root outwards so every child joins the torso's multibody.
+    // Joints, inserted from the root outwards so every child joins its parent's multibody.
     let mut dofs = Vec::new();
+    let mut trees = vec![Tree { root, weld: None }];
     let mut joints: Vec<Option<JointInfo>> = (0..model.joints.len()).map(|_| None).collect();
     let mut queue = vec![root];
     let mut qi = 0;
@@ -230,7 +258,12 @@ pub(crate) fn build_robot(
             if joint.parent != Some(body) {
                 continue;
             }
-            let info = add_joint(phys, model, j, &to_origin, &mut links, &mut dofs)?;
+            let cut = split_limbs
+                && body == root
+                && joint.kind == JointKind::Hinge
+                && subtree_dofs(model, j) >= LIMB_MIN_DOFS;
+            let tree = cut.then_some(&mut trees);
+            let info = add_joint(phys, model, j, &to_origin, &mut links, &mut dofs, tree)?;
             joints[j] = Some(info);
             queue.push(joint.child.unwrap_or(0));
         }
@@ -239,14 +272,16 @@ pub(crate) fn build_robot(
         return bad("the joints do not connect every body to the torso".into());
     }
     let joints: Vec<JointInfo> = joints.into_iter().flatten().collect();
-    if let Some(link) = phys
-        .multibody_joints
-        .rigid_body_link(links[root].handle)
-        .copied()
-        && let Some(mb) = phys.multibody_joints.get_multibody_mut(link.multibody)
-    {
-        // rapier damps a free root by default; SimSpark has only the explicit drag.
-        mb.damping_mut().fill(0.0);
+    for tree in &trees {
+        if let Some(link) = phys
+            .multibody_joints
+            .rigid_body_link(links[tree.root].handle)
+            .copied()
+            && let Some(mb) = phys.multibody_joints.get_multibody_mut(link.multibody)
+        {
+            // rapier damps a free root by default; SimSpark has only the explicit drag.
+            mb.damping_mut().fill(0.0);
+        }
     }
 
     // Perceptors in scene (pre-)order: node ids grow in file order with imports inline.
@@ -320,8 +355,23 @@ pub(crate) fn build_robot(
         prev_linvel: Vector3::zeros(),
         acc: [0.0, 0.0, -super::GRAVITY_Z],
         acc_prev: [0.0, 0.0, -super::GRAVITY_Z],
+        trees,
         damping_scratch: Vec::new(),
     })
+}
+
+/// DoFs of model joint `j` and of every joint below it.
+fn subtree_dofs(model: &PhysicsView, j: usize) -> usize {
+    let own = match model.joints[j].kind {
+        JointKind::Hinge => 1,
+        JointKind::Universal => 2,
+        _ => 0,
+    };
+    let child = model.joints[j].child;
+    own + (0..model.joints.len())
+        .filter(|&k| child.is_some() && model.joints[k].parent == child)
+        .map(|k| subtree_dofs(model, k))
+        .sum::<usize>()
 }
 
 /// Inserts one dynamic body with explicit mass properties (colliders are massless).
@@ -389,6 +439,7 @@ fn add_joint(
     to_origin: &Isometry3<f64>,
     links: &mut Vec<Link>,
     dofs: &mut Vec<Dof>,
+    new_tree: Option<&mut Vec<Tree>>,
 ) -> Result<JointInfo, WorldError> {
     let joint = &model.joints[j];
     let name = joint.perceptor.clone().unwrap_or_else(|| format!("#{j}"));
@@ -420,7 +471,43 @@ fn add_joint(
     match joint.kind {
         JointKind::Hinge => {
             let (axis, ax) = axis_of(0)?;
-            let (p, c) = (links[parent].handle, links[child].handle);
+            let (mut p, c) = (links[parent].handle, links[child].handle);
+            if let Some(trees) = new_tree {
+                // The limb's root: a virtual body at the hinge, welded to the parent.
+                let vpose =
+                    Isometry3::from_parts(Translation3::from(anchor), pose_of(phys, p).rotation);
+                // Its mass is taken from the limb's first body, so the robot weighs what the
+                // model says.
+                let (Some(m), Some(shape)) = (model.bodies[child].mass, model.bodies[child].shape)
+                else {
+                    return Err(WorldError::InvalidModel(format!("joint {name}: bad child")));
+                };
+                let vm = 0.01 * m;
+                let rest = inertia(m - vm, &shape).ok_or_else(|| {
+                    WorldError::InvalidModel(format!("joint {name}: bad child shape"))
+                })?;
+                phys.bodies[c].set_additional_mass_properties(
+                    MassProperties::new(Vector::ZERO, (m - vm) as f32, vec_to_r(&rest)),
+                    true,
+                );
+                let vh = insert_body(phys, &vpose, vm, Vector3::repeat(0.4 * vm * 0.01 * 0.01));
+                links.push(Link {
+                    name: format!("{}#root", model.bodies[child].name),
+                    handle: vh,
+                    drag: (0.0, 0.0),
+                });
+                let weld = pose_of(phys, p).inverse() * vpose;
+                let g = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
+                    .local_frame1(pose_to_r(&weld))
+                    .contacts_enabled(false)
+                    .build();
+                phys.impulse_joints.insert(p, vh, g, true);
+                trees.push(Tree {
+                    root: links.len() - 1,
+                    weld: Some((p, weld)),
+                });
+                p = vh;
+            }
             let d = revolute(phys, p, c, anchor, axis, ax, &name)?;
             dofs.push(d);
             Ok(info(Kind::Hinge, vec![dofs.len() - 1]))
@@ -581,14 +668,14 @@ mod tests {
         let mut world = PhysicsWorld::new();
         let empty = PhysicsView::default();
         assert!(matches!(
-            build_robot(&mut world, &empty, 1, 1.0),
+            build_robot(&mut world, &empty, 1, 1.0, true),
             Err(WorldError::InvalidModel(_))
         ));
         let mut nao =
             spark_rsg::load_robot(&spark_rsg::SearchPath::new(), spark_rsg::NAO, &[]).unwrap();
         nao.joints.remove(0); // the neck: head and neck are cut off the torso
         assert!(matches!(
-            build_robot(&mut world, &nao, 1, 1.0),
+            build_robot(&mut world, &nao, 1, 1.0, true),
             Err(WorldError::InvalidModel(_))
         ));
     }

@@ -5,10 +5,14 @@
 //!
 //! # How a robot is simulated
 //!
-//! * **One rapier multibody per robot**, rooted at the torso (the one body that is no joint's
-//!   child), built generically from the spark-rsg model ([`build`]). Impulse joints cannot hold the
-//!   Nao's chain of light links (see `shared/spec/PHYSICS-NOTES.md`); reduced coordinates can,
-//!   which is also closer to ODE's direct `dWorldStep` solver that SimSpark uses.
+//! * **Reduced coordinates**: every joint is a rapier multibody joint, built generically from the
+//!   spark-rsg model ([`build`]). Impulse joints cannot hold the Nao's chain of light links (see
+//!   `shared/spec/PHYSICS-NOTES.md`); reduced coordinates can, which is also closer to ODE's
+//!   direct `dWorldStep` solver that SimSpark uses. By default ([`Articulation::Limbs`]) the
+//!   torso with the head and each leg and arm are five multibodies, each limb welded to the
+//!   torso by one fixed impulse joint at its first hinge: rapier's articulated step costs about
+//!   links × DoFs² per multibody, so this is 1.7 times fewer instructions per step than one
+//!   28-DoF multibody ([`Articulation::Whole`]), and it stands as still.
 //! * **Motors** ([`motor`]): SimSpark's hinge motor (target velocity, at most FMax) is expressed as
 //!   implicit per-DoF damping plus a feed-forward torque, which the articulated dynamics solve
 //!   exactly in one step.
@@ -75,6 +79,36 @@ pub struct WorldConfig {
     /// Report ACC one step late, as SimSpark does (it samples the accelerometer before the
     /// step, quirk 15). Off by default: ACC describes the last step, like GYR and HJ.
     pub acc_lag: bool,
+    /// How a robot is split into multibodies.
+    pub articulation: Articulation,
+    /// rapier's PGS iterations inside each solver iteration (`num_internal_pgs_iterations`).
+    /// They iterate the constraints only (no new articulated dynamics), so they are cheap; the
+    /// welds of [`Articulation::Limbs`] need about 8 to hold the robot as still as one
+    /// multibody does (4: ACC still trembles by 0.05 m/s² after 1 s of standing; 1: the robot
+    /// sags by 9 mm and tilts 4°).
+    pub pgs_iterations: usize,
+}
+
+/// How a robot's joints are grouped into rapier multibodies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Articulation {
+    /// Torso with head, and each limb that carries at least three DoFs (the Nao's legs and
+    /// arms), as multibodies of their own, the limbs welded to the torso.
+    #[default]
+    Limbs,
+    /// One multibody per robot (the project's first model: 1.7 times the cost).
+    Whole,
+}
+
+impl std::str::FromStr for Articulation {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "limbs" => Ok(Articulation::Limbs),
+            "whole" => Ok(Articulation::Whole),
+            _ => Err(format!("expected limbs or whole, got {s:?}")),
+        }
+    }
 }
 
 impl Default for WorldConfig {
@@ -87,6 +121,8 @@ impl Default for WorldConfig {
             contact: ContactConfig::default(),
             range_guard: true,
             acc_lag: false,
+            articulation: Articulation::Limbs,
+            pgs_iterations: 8,
         }
     }
 }
@@ -160,6 +196,7 @@ impl World {
         let mut config = config;
         config.substeps = config.substeps.max(1);
         config.solver_iterations = config.solver_iterations.max(1);
+        config.pgs_iterations = config.pgs_iterations.max(1);
         if !(config.dt.is_finite() && config.dt > 0.0) {
             tracing::warn!(dt = config.dt, "invalid world dt, using 0.02 s");
             config.dt = 0.02;
@@ -169,6 +206,7 @@ impl World {
         let p = &mut phys.integration_parameters;
         p.dt = (config.dt / config.substeps as f64) as f32;
         p.num_solver_iterations = config.solver_iterations;
+        p.num_internal_pgs_iterations = config.pgs_iterations;
         config.contact.apply(p);
         contact::add_ground(&mut phys, &config.contact);
         let field = field::add_field(&mut phys, &config.contact);
@@ -188,7 +226,7 @@ impl World {
         &self.config
     }
 
-    /// Builds one robot (one rapier multibody rooted at the torso) from a spark-rsg model, standing
+    /// Builds one robot (rapier multibodies rooted at the torso, [`Articulation`]) from a spark-rsg model, standing
     /// upright with its soles on the ground at (x, y) facing yaw (degrees, world frame, 0 = the
     /// robot's forward axis, local +y, along world +y), joints at 0, velocities 0.
     pub fn spawn_robot(
@@ -200,7 +238,13 @@ impl World {
     ) -> Result<RobotId, WorldError> {
         finite("spawn position", &[x, y, yaw_deg])?;
         let group = self.free_group();
-        let robot = build::build_robot(&mut self.phys, model, group, self.config.contact.friction)?;
+        let robot = build::build_robot(
+            &mut self.phys,
+            model,
+            group,
+            self.config.contact.friction,
+            self.config.articulation == Articulation::Limbs,
+        )?;
         let id = RobotId(self.next_id);
         self.next_id = self.next_id.wrapping_add(1);
         for &h in &robot.colliders {

@@ -133,16 +133,8 @@ pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64, h: f6
             rb.add_torque(vec_to_r(&(w * -ang)), false);
         }
     }
-    let root = robot.links[robot.root].handle;
-    let Some(mb_id) = phys
-        .multibody_joints
-        .rigid_body_link(root)
-        .map(|l| l.multibody)
-    else {
-        return;
-    };
-    // (assembly id, damping) per DoF, computed before the multibody is borrowed mutably, in a
-    // buffer the robot keeps (no allocation per robot and substep).
+    // (multibody, assembly id, damping) per multibody DoF, computed before any multibody is
+    // borrowed mutably, in a buffer the robot keeps (no allocation per robot and substep).
     let damping = &mut robot.damping_scratch;
     damping.clear();
     for dof in &robot.dofs {
@@ -155,14 +147,17 @@ pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64, h: f6
             gain
         };
         let d = if d.is_finite() { d } else { 0.0 };
-        let assembly = phys
+        let Some(link) = phys.multibody_joints.rigid_body_link(dof.child).copied() else {
+            continue;
+        };
+        let Some(assembly) = phys
             .multibody_joints
-            .rigid_body_link(dof.child)
-            .and_then(|id| {
-                let mb = phys.multibody_joints.get_multibody(id.multibody)?;
-                Some(mb.link(id.id)?.assembly_id())
-            });
-        damping.push((assembly, d));
+            .get_multibody(link.multibody)
+            .and_then(|mb| Some(mb.link(link.id)?.assembly_id()))
+        else {
+            continue;
+        };
+        damping.push((link.multibody, assembly, d));
         if v_target != 0.0 && d != 0.0 {
             let parent_rot = rot_from_r(*phys.bodies[dof.parent].rotation());
             let tau = vec_to_r(&(parent_rot * dof.axis_parent * (d * v_target)));
@@ -170,13 +165,11 @@ pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64, h: f6
             phys.bodies[dof.parent].add_torque(-tau, false);
         }
     }
-    if let Some(mb) = phys.multibody_joints.get_multibody_mut(mb_id) {
-        let dv = mb.damping_mut();
-        for &(assembly, d) in damping.iter() {
-            if let Some(a) = assembly
-                && a < dv.len()
-            {
-                dv[a] = d as f32;
+    for &(mb, assembly, d) in damping.iter() {
+        if let Some(mb) = phys.multibody_joints.get_multibody_mut(mb) {
+            let dv = mb.damping_mut();
+            if assembly < dv.len() {
+                dv[assembly] = d as f32;
             }
         }
     }

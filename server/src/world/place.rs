@@ -29,8 +29,9 @@ pub(crate) fn set_root_pose(phys: &mut PhysicsWorld, robot: &mut Robot, pose: Is
     refresh(phys, robot);
 }
 
-/// Zeroes velocities and recomputes every link pose from the root pose and joint coordinates,
-/// so poses read back at once (not only after the next step).
+/// Zeroes velocities and recomputes every link pose from the root pose and joint coordinates
+/// (a limb's root from the body it is welded to), so poses read back at once (not only after
+/// the next step).
 fn refresh(phys: &mut PhysicsWorld, robot: &mut Robot) {
     for link in &robot.links {
         if let Some(rb) = phys.bodies.get_mut(link.handle) {
@@ -38,7 +39,22 @@ fn refresh(phys: &mut PhysicsWorld, robot: &mut Robot) {
             rb.set_angvel(Vector::ZERO, true);
         }
     }
-    let root = robot.links[robot.root].handle;
+    for tree in &robot.trees {
+        let root = robot.links[tree.root].handle;
+        if let Some((parent, weld)) = tree.weld {
+            // Trees come parent first, so the parent's pose is already final.
+            let pose = pose_from_r(phys.bodies[parent].position()) * weld;
+            if let Some(rb) = phys.bodies.get_mut(root) {
+                rb.set_position(pose_to_r(&pose), true);
+            }
+        }
+        forward_kinematics(phys, root);
+    }
+    robot.reset_history();
+}
+
+/// Poses of every link of the multibody rooted at `root` from the root's pose.
+fn forward_kinematics(phys: &mut PhysicsWorld, root: RigidBodyHandle) {
     if let Some(id) = phys
         .multibody_joints
         .rigid_body_link(root)
@@ -59,7 +75,6 @@ fn refresh(phys: &mut PhysicsWorld, robot: &mut Robot) {
             }
         }
     }
-    robot.reset_history();
 }
 
 /// Upright at (x, y) with yaw, lowest point at z = 0.
@@ -107,40 +122,42 @@ pub(crate) fn set_joint_angles(
         let dof = &robot.dofs[d];
         targets.push((d, a.clamp(dof.lo, dof.hi)));
     }
-    let root = robot.links[robot.root].handle;
-    let Some(id) = phys
-        .multibody_joints
-        .rigid_body_link(root)
-        .map(|l| l.multibody)
-    else {
-        return Ok(());
-    };
-    // Generalized displacement: target − current on each named DoF, 0 elsewhere.
-    let mut disp: Vec<(usize, f32)> = Vec::with_capacity(targets.len());
+    // Generalized displacement per multibody: target − current on each named DoF, 0 elsewhere.
+    let mut disp: Vec<(MultibodyIndex, usize, f32)> = Vec::with_capacity(targets.len());
     for (d, target) in targets {
         let dof = &robot.dofs[d];
         let (q, _) = Robot::dof_state(phys, dof);
+        let Some(link) = phys.multibody_joints.rigid_body_link(dof.child).copied() else {
+            continue;
+        };
         let Some(assembly) = phys
             .multibody_joints
-            .rigid_body_link(dof.child)
-            .and_then(|l| {
-                let mb = phys.multibody_joints.get_multibody(l.multibody)?;
-                Some(mb.link(l.id)?.assembly_id())
-            })
+            .get_multibody(link.multibody)
+            .and_then(|mb| Some(mb.link(link.id)?.assembly_id()))
         else {
             continue;
         };
-        disp.push((assembly, (target - q) as f32));
+        disp.push((link.multibody, assembly, (target - q) as f32));
     }
-    if let Some(mb) = phys.multibody_joints.get_multibody_mut(id) {
-        let mut v = vec![0.0f32; mb.ndofs()];
-        for (a, dq) in disp {
-            if let Some(slot) = v.get_mut(a) {
-                *slot += dq;
+    for tree in &robot.trees {
+        let Some(id) = phys
+            .multibody_joints
+            .rigid_body_link(robot.links[tree.root].handle)
+            .map(|l| l.multibody)
+        else {
+            continue;
+        };
+        if let Some(mb) = phys.multibody_joints.get_multibody_mut(id) {
+            let mut v = vec![0.0f32; mb.ndofs()];
+            for &(_, a, dq) in disp.iter().filter(|(m, _, _)| *m == id) {
+                if let Some(slot) = v.get_mut(a) {
+                    *slot += dq;
+                }
             }
+            mb.apply_displacements(&v);
         }
-        mb.apply_displacements(&v);
     }
+    let root = robot.links[robot.root].handle;
     let mut pose = pose_from_r(phys.bodies[root].position());
     if let Some(q) = torso {
         pose.rotation = q;

@@ -12,6 +12,8 @@
 
 use std::fmt::Write as _;
 
+mod g6;
+
 /// "00" to "99", for writing two digits at once.
 const DIGIT_PAIRS: [u8; 200] = {
     let mut table = [0u8; 200];
@@ -364,6 +366,13 @@ pub fn write_g6<S: Sink + ?Sized>(out: &mut S, value: f64) {
     }
     if value == 0.0 {
         out.push_text(if value.is_sign_negative() { "-0" } else { "0" });
+        return;
+    }
+    if let Some((bytes, len)) = g6::short_g6(value) {
+        let [low, high] = [&bytes[..8], &bytes[8..]]
+            .map(|half| u64::from_le_bytes(half.try_into().unwrap_or_default()));
+        out.push_word(low, len.min(8));
+        out.push_word(high, len.saturating_sub(8));
         return;
     }
     // Round to 6 significant digits exactly, then lay the digits out by %g's rule.

@@ -2,15 +2,7 @@
 //! spark-rsg [`PhysicsView`] (any Nao type, or any other tree of hinge, universal and fixed
 //! joints).
 //!
-//! With [`super::WorldConfig::split_limbs`] each limb (a hinge on the torso carrying at least
-//! [`LIMB_MIN_DOFS`] DoFs: the Nao's legs and arms) is its own multibody. rapier's multibody
-//! step builds a dense mass matrix over all DoFs of a multibody for every link (cost ~ links ×
-//! DoFs²), so one 28-DoF Nao costs several times what an 8-DoF torso and four limbs do.
-//! A limb's multibody is rooted at a small virtual body on the limb's first hinge, welded to
-//! the torso by one fixed impulse joint; the hinge itself stays a multibody DoF, so its servo
-//! is the same implicit damping as every other joint's. (rapier 0.36's velocity motor on an
-//! impulse joint whose body belongs to a multibody has no effect, and the weld converges
-//! only with several PGS iterations: [`super::WorldConfig::pgs_iterations`].)
+//! With [`super::Articulation::Limbs`] each limb is a multibody of its own ([`super::limbs`]).
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
@@ -21,139 +13,8 @@ use spark_rsg::robot::{JointKind, SensorKind, Shape};
 use super::WorldError;
 use super::contact;
 use super::convert::{pose_from_r, pose_to_r, vec_to_r};
-
-/// One rigid body of a robot (a multibody link).
-pub(crate) struct Link {
-    /// Part name (`body`, `rthigh`, ...); virtual links of universal joints get `NAME#ujoint`.
-    pub(crate) name: String,
-    /// The rapier body.
-    pub(crate) handle: RigidBodyHandle,
-    /// SimSpark drag: force = −linear·v, torque = −angular·ω.
-    pub(crate) drag: (f64, f64),
-}
-
-/// One motorised revolute degree of freedom.
-pub(crate) struct Dof {
-    /// The moving link.
-    pub(crate) child: RigidBodyHandle,
-    /// Its parent link.
-    pub(crate) parent: RigidBodyHandle,
-    /// The hinge axis in the parent body's frame (unit).
-    pub(crate) axis_parent: Vector3<f64>,
-    /// Low stop, rad (−∞ without).
-    pub(crate) lo: f64,
-    /// High stop, rad (+∞ without).
-    pub(crate) hi: f64,
-    /// Max motor speed, rad/s (+∞ without).
-    pub(crate) max_speed: f64,
-    /// Max motor torque, N·m (ODE's default 0 without: the joint is limp).
-    pub(crate) fmax: f64,
-    /// Commanded velocity, rad/s (already clamped).
-    pub(crate) v_cmd: f64,
-    /// Frozen by the self-collision rule: held at zero velocity, commands ignored.
-    pub(crate) frozen: bool,
-}
-
-/// One multibody of a robot: the torso's, or a limb's welded to its parent.
-pub(crate) struct Tree {
-    /// Index in [`Robot::links`] of its root.
-    pub(crate) root: usize,
-    /// For a limb: the body its root is welded to and the root's pose in that body's frame.
-    pub(crate) weld: Option<(RigidBodyHandle, Isometry3<f64>)>,
-}
-
-/// Joint kinds the world simulates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Kind {
-    /// One DoF.
-    Hinge,
-    /// Two DoFs: `dofs[0]` is axis 1, `dofs[1]` axis 2.
-    Universal,
-    /// No DoF.
-    Fixed,
-}
-
-impl Kind {
-    pub(crate) fn name(self) -> &'static str {
-        match self {
-            Kind::Hinge => "hinge",
-            Kind::Universal => "universal",
-            Kind::Fixed => "fixed",
-        }
-    }
-}
-
-/// A model joint.
-pub(crate) struct JointInfo {
-    pub(crate) kind: Kind,
-    pub(crate) perceptor: Option<SmolStr>,
-    pub(crate) effector: Option<String>,
-    /// `effector` packed by [`super::motor::name_key`] (0: none or too long), so the lookup
-    /// of every joint command every cycle compares one integer per joint instead of a string.
-    pub(crate) effector_key: u64,
-    pub(crate) dofs: Vec<usize>,
-}
-
-/// One perceptor of the robot, in scene order.
-pub(crate) enum SenseItem {
-    Gyro { name: SmolStr, link: usize },
-    Acc { name: SmolStr, link: usize },
-    Joint(usize),
-    Frp(usize),
-    Vision,
-}
-
-/// A force resistance perceptor and what it measured in the current cycle.
-pub(crate) struct Frp {
-    pub(crate) name: SmolStr,
-    pub(crate) link: usize,
-    pub(crate) colliders: Vec<ColliderHandle>,
-    /// Σ force (world) over the cycle's substeps.
-    pub(crate) f_sum: Vector3<f64>,
-    /// Σ normal-force-weighted contact points (world).
-    pub(crate) p_sum: Vector3<f64>,
-    /// Σ normal force magnitudes.
-    pub(crate) w_sum: f64,
-    /// Last reported contact point and force (foot frame).
-    pub(crate) point: [f64; 3],
-    pub(crate) force: [f64; 3],
-    /// Whether the last cycle had contact.
-    pub(crate) present: bool,
-}
-
-/// A robot in the world.
-pub(crate) struct Robot {
-    pub(crate) group_bit: u32,
-    /// Index in `links` of the root (torso).
-    pub(crate) root: usize,
-    pub(crate) links: Vec<Link>,
-    pub(crate) colliders: Vec<ColliderHandle>,
-    pub(crate) dofs: Vec<Dof>,
-    pub(crate) joints: Vec<JointInfo>,
-    pub(crate) items: Vec<SenseItem>,
-    pub(crate) frps: Vec<Frp>,
-    /// Box colliders for the self-collision rule.
-    pub(crate) sc_boxes: Vec<super::selfcol::ScBox>,
-    /// The torso's orientation in the model (its "upright").
-    pub(crate) root_rot0: UnitQuaternion<f64>,
-    /// The link whose acceleration ACC reports (the accelerometer's body).
-    pub(crate) acc_link: usize,
-    /// Its COM velocity at the end of the previous cycle (world).
-    pub(crate) prev_linvel: Vector3<f64>,
-    /// Accelerometer value of the last cycle and of the one before (torso frame).
-    pub(crate) acc: [f64; 3],
-    pub(crate) acc_prev: [f64; 3],
-    /// The robot's multibodies, the torso's first, then the limbs' in tree order (a parent's
-    /// before its children's).
-    pub(crate) trees: Vec<Tree>,
-    /// Per-DoF (multibody, assembly id, damping) of the current substep; reused by the motor
-    /// update.
-    pub(crate) damping_scratch: Vec<(MultibodyIndex, usize, f64)>,
-}
-
-/// A limb gets its own multibody when the hinge joining it to the torso carries at least this
-/// many DoFs (itself included): the Nao's legs (6-7) and arms (4), not its head (2).
-pub(crate) const LIMB_MIN_DOFS: usize = 3;
+use super::limbs::{self, Tree};
+use super::robot::{Dof, Frp, JointInfo, Kind, Link, Robot, SenseItem};
 
 /// Builds the robot with its torso at the origin in the model's orientation. The caller places it.
 pub(crate) fn build_robot(
@@ -261,7 +122,7 @@ pub(crate) fn build_robot(
             let cut = split_limbs
                 && body == root
                 && joint.kind == JointKind::Hinge
-                && subtree_dofs(model, j) >= LIMB_MIN_DOFS;
+                && limbs::subtree_dofs(model, j) >= limbs::LIMB_MIN_DOFS;
             let tree = cut.then_some(&mut trees);
             let info = add_joint(phys, model, j, &to_origin, &mut links, &mut dofs, tree)?;
             joints[j] = Some(info);
@@ -360,22 +221,8 @@ pub(crate) fn build_robot(
     })
 }
 
-/// DoFs of model joint `j` and of every joint below it.
-fn subtree_dofs(model: &PhysicsView, j: usize) -> usize {
-    let own = match model.joints[j].kind {
-        JointKind::Hinge => 1,
-        JointKind::Universal => 2,
-        _ => 0,
-    };
-    let child = model.joints[j].child;
-    own + (0..model.joints.len())
-        .filter(|&k| child.is_some() && model.joints[k].parent == child)
-        .map(|k| subtree_dofs(model, k))
-        .sum::<usize>()
-}
-
 /// Inserts one dynamic body with explicit mass properties (colliders are massless).
-fn insert_body(
+pub(super) fn insert_body(
     phys: &mut PhysicsWorld,
     pose: &Isometry3<f64>,
     mass: f64,
@@ -392,7 +239,7 @@ fn insert_body(
 }
 
 /// Principal inertia of a uniform solid (ODE's `dMassSet*Total`), about its centre.
-fn inertia(m: f64, shape: &Shape) -> Option<Vector3<f64>> {
+pub(super) fn inertia(m: f64, shape: &Shape) -> Option<Vector3<f64>> {
     let i = match *shape {
         Shape::Box { size } => Vector3::new(
             m * (size.y * size.y + size.z * size.z) / 12.0,
@@ -473,40 +320,10 @@ fn add_joint(
             let (axis, ax) = axis_of(0)?;
             let (mut p, c) = (links[parent].handle, links[child].handle);
             if let Some(trees) = new_tree {
-                // The limb's root: a virtual body at the hinge, welded to the parent.
-                let vpose =
-                    Isometry3::from_parts(Translation3::from(anchor), pose_of(phys, p).rotation);
-                // Its mass is taken from the limb's first body, so the robot weighs what the
-                // model says.
-                let (Some(m), Some(shape)) = (model.bodies[child].mass, model.bodies[child].shape)
-                else {
-                    return Err(WorldError::InvalidModel(format!("joint {name}: bad child")));
-                };
-                let vm = 0.01 * m;
-                let rest = inertia(m - vm, &shape).ok_or_else(|| {
-                    WorldError::InvalidModel(format!("joint {name}: bad child shape"))
-                })?;
-                phys.bodies[c].set_additional_mass_properties(
-                    MassProperties::new(Vector::ZERO, (m - vm) as f32, vec_to_r(&rest)),
-                    true,
-                );
-                let vh = insert_body(phys, &vpose, vm, Vector3::repeat(0.4 * vm * 0.01 * 0.01));
-                links.push(Link {
-                    name: format!("{}#root", model.bodies[child].name),
-                    handle: vh,
-                    drag: (0.0, 0.0),
-                });
-                let weld = pose_of(phys, p).inverse() * vpose;
-                let g = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
-                    .local_frame1(pose_to_r(&weld))
-                    .contacts_enabled(false)
-                    .build();
-                phys.impulse_joints.insert(p, vh, g, true);
-                trees.push(Tree {
-                    root: links.len() - 1,
-                    weld: Some((p, weld)),
-                });
-                p = vh;
+                // The hinge hangs from the limb's welded root instead of the parent.
+                let root = limbs::weld_root(phys, model, child, links, p, anchor, &name)?;
+                trees.push(root);
+                p = links[root.root].handle;
             }
             let d = revolute(phys, p, c, anchor, axis, ax, &name)?;
             dofs.push(d);

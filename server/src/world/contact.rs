@@ -27,8 +27,8 @@ use rapier3d::prelude::*;
 use rapier3d::utils::OrthonormalBasis;
 use spark_rsg::robot::Shape;
 
-use super::build::Robot;
 use super::convert::{pose_from_r, vec_from_r};
+use super::robot::Robot;
 
 /// Contact parameters (see the module documentation for how they derive from SimSpark's).
 #[derive(Debug, Clone, PartialEq)]

@@ -28,6 +28,7 @@ mod build;
 mod contact;
 mod convert;
 mod field;
+mod limbs;
 mod motor;
 mod place;
 mod robot;
@@ -40,9 +41,9 @@ use nalgebra::{Isometry3, Vector3};
 use rapier3d::prelude::*;
 use spark_protocol::agent::Percept;
 
-use build::Robot;
 pub use contact::ContactConfig;
 pub use field::{BALL_MASS, BALL_RADIUS};
+use robot::Robot;
 
 /// Gravity along world z, m/s² (SimSpark §4.5).
 pub const GRAVITY_Z: f64 = -9.81;

@@ -14,8 +14,8 @@
 use rapier3d::prelude::*;
 
 use super::WorldError;
-use super::build::{Kind, Robot};
 use super::convert::{rot_from_r, vec_from_r, vec_to_r};
+use super::robot::{Kind, Robot};
 
 /// Stores a hinge command (clamped to the joint's max speed; ignored while the joint is at or
 /// past a stop if `guard`).

@@ -9,8 +9,8 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
 use super::WorldError;
-use super::build::{Kind, Robot};
 use super::convert::{pose_from_r, pose_to_r};
+use super::robot::{Kind, Robot};
 
 /// Upright torso pose at `pos` with yaw `yaw_deg` about world z (0 = the model's orientation,
 /// whose forward axis, local +y, is world +y).

@@ -1,10 +1,133 @@
-//! Read-only queries on a built robot (poses, joint state) and its removal.
+//! A built robot: its parts (links, DoFs, joints, perceptors), read-only queries on them
+//! (poses, joint state) and its removal. [`super::build`] makes one from a model.
 
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
+use smol_str::SmolStr;
 
-use super::build::{Dof, Robot};
 use super::convert::pose_from_r;
+use super::limbs::Tree;
+
+/// One rigid body of a robot (a multibody link).
+pub(crate) struct Link {
+    /// Part name (`body`, `rthigh`, ...); virtual links of universal joints get `NAME#ujoint`.
+    pub(crate) name: String,
+    /// The rapier body.
+    pub(crate) handle: RigidBodyHandle,
+    /// SimSpark drag: force = −linear·v, torque = −angular·ω.
+    pub(crate) drag: (f64, f64),
+}
+
+/// One motorised revolute degree of freedom.
+pub(crate) struct Dof {
+    /// The moving link.
+    pub(crate) child: RigidBodyHandle,
+    /// Its parent link.
+    pub(crate) parent: RigidBodyHandle,
+    /// The hinge axis in the parent body's frame (unit).
+    pub(crate) axis_parent: Vector3<f64>,
+    /// Low stop, rad (−∞ without).
+    pub(crate) lo: f64,
+    /// High stop, rad (+∞ without).
+    pub(crate) hi: f64,
+    /// Max motor speed, rad/s (+∞ without).
+    pub(crate) max_speed: f64,
+    /// Max motor torque, N·m (ODE's default 0 without: the joint is limp).
+    pub(crate) fmax: f64,
+    /// Commanded velocity, rad/s (already clamped).
+    pub(crate) v_cmd: f64,
+    /// Frozen by the self-collision rule: held at zero velocity, commands ignored.
+    pub(crate) frozen: bool,
+}
+
+/// Joint kinds the world simulates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kind {
+    /// One DoF.
+    Hinge,
+    /// Two DoFs: `dofs[0]` is axis 1, `dofs[1]` axis 2.
+    Universal,
+    /// No DoF.
+    Fixed,
+}
+
+impl Kind {
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Kind::Hinge => "hinge",
+            Kind::Universal => "universal",
+            Kind::Fixed => "fixed",
+        }
+    }
+}
+
+/// A model joint.
+pub(crate) struct JointInfo {
+    pub(crate) kind: Kind,
+    pub(crate) perceptor: Option<SmolStr>,
+    pub(crate) effector: Option<String>,
+    /// `effector` packed by [`super::motor::name_key`] (0: none or too long), so the lookup
+    /// of every joint command every cycle compares one integer per joint instead of a string.
+    pub(crate) effector_key: u64,
+    pub(crate) dofs: Vec<usize>,
+}
+
+/// One perceptor of the robot, in scene order.
+pub(crate) enum SenseItem {
+    Gyro { name: SmolStr, link: usize },
+    Acc { name: SmolStr, link: usize },
+    Joint(usize),
+    Frp(usize),
+    Vision,
+}
+
+/// A force resistance perceptor and what it measured in the current cycle.
+pub(crate) struct Frp {
+    pub(crate) name: SmolStr,
+    pub(crate) link: usize,
+    pub(crate) colliders: Vec<ColliderHandle>,
+    /// Σ force (world) over the cycle's substeps.
+    pub(crate) f_sum: Vector3<f64>,
+    /// Σ normal-force-weighted contact points (world).
+    pub(crate) p_sum: Vector3<f64>,
+    /// Σ normal force magnitudes.
+    pub(crate) w_sum: f64,
+    /// Last reported contact point and force (foot frame).
+    pub(crate) point: [f64; 3],
+    pub(crate) force: [f64; 3],
+    /// Whether the last cycle had contact.
+    pub(crate) present: bool,
+}
+
+/// A robot in the world.
+pub(crate) struct Robot {
+    pub(crate) group_bit: u32,
+    /// Index in `links` of the root (torso).
+    pub(crate) root: usize,
+    pub(crate) links: Vec<Link>,
+    pub(crate) colliders: Vec<ColliderHandle>,
+    pub(crate) dofs: Vec<Dof>,
+    pub(crate) joints: Vec<JointInfo>,
+    pub(crate) items: Vec<SenseItem>,
+    pub(crate) frps: Vec<Frp>,
+    /// Box colliders for the self-collision rule.
+    pub(crate) sc_boxes: Vec<super::selfcol::ScBox>,
+    /// The torso's orientation in the model (its "upright").
+    pub(crate) root_rot0: UnitQuaternion<f64>,
+    /// The link whose acceleration ACC reports (the accelerometer's body).
+    pub(crate) acc_link: usize,
+    /// Its COM velocity at the end of the previous cycle (world).
+    pub(crate) prev_linvel: Vector3<f64>,
+    /// Accelerometer value of the last cycle and of the one before (torso frame).
+    pub(crate) acc: [f64; 3],
+    pub(crate) acc_prev: [f64; 3],
+    /// The robot's multibodies, the torso's first, then the limbs' in tree order (a parent's
+    /// before its children's).
+    pub(crate) trees: Vec<Tree>,
+    /// Per-DoF (multibody, assembly id, damping) of the current substep; reused by the motor
+    /// update.
+    pub(crate) damping_scratch: Vec<(MultibodyIndex, usize, f64)>,
+}
 
 impl Robot {
     /// The torso's world pose.

@@ -8,8 +8,8 @@ use nalgebra::Vector3;
 use rapier3d::prelude::*;
 use spark_protocol::agent::{ForceResistance, HingeJoint, Percept, UniversalJoint, Vector3Sensor};
 
-use super::build::{Kind, Robot, SenseItem};
 use super::convert::{pose_from_r, vec_from_r};
+use super::robot::{Kind, Robot, SenseItem};
 use super::{GRAVITY_Z, RobotSense, contact};
 
 /// The robot's percepts after the last step.

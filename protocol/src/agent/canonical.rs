@@ -171,9 +171,10 @@ impl<'a> Cursor<'a> {
         Some(value)
     }
 
+    /// An integral number and the byte `end` after it.
     #[inline(always)]
-    fn integer(&mut self) -> Option<i64> {
-        let value = self.number()?;
+    fn integer_then(&mut self, end: u8) -> Option<i64> {
+        let value = self.number_then(end)?;
         (value.fract() == 0.0 && value.abs() <= 9.0e15).then_some(value as i64)
     }
 
@@ -328,30 +329,33 @@ fn game_state(c: &mut Cursor<'_>) -> Option<GameState> {
         c.byte(b'(')?;
         let key = c.word()?;
         c.byte(b' ')?;
+        // Each arm takes the field's value and its `)`.
         match key {
-            b"unum" => gs.unum = Some(c.integer()?),
-            b"sl" => gs.score_left = Some(c.integer()?),
-            b"sr" => gs.score_right = Some(c.integer()?),
-            b"t" => gs.time = Some(c.number()?),
+            b"unum" => gs.unum = Some(c.integer_then(b')')?),
+            b"sl" => gs.score_left = Some(c.integer_then(b')')?),
+            b"sr" => gs.score_right = Some(c.integer_then(b')')?),
+            b"t" => gs.time = Some(c.number_then(b')')?),
             b"team" => {
                 gs.team = Some(match c.word()? {
                     b"left" => Side::Left,
                     b"right" => Side::Right,
                     _ => return None,
-                })
+                });
+                c.byte(b')')?;
             }
-            b"pm" => gs.play_mode = Some(PlayMode::from_name(c.text()?)?),
+            b"pm" => {
+                gs.play_mode = Some(PlayMode::from_name(c.text()?)?);
+                c.byte(b')')?;
+            }
             _ => return None,
         }
-        c.byte(b')')?;
     }
 }
 
 /// `TEAM T self|DIR MSG)` (the labelled form; the old unlabelled one takes the general path).
 fn hear(c: &mut Cursor<'_>) -> Option<Hear> {
     let team = c.name_then(b' ')?;
-    let time = c.number()?;
-    c.byte(b' ')?;
+    let time = c.number_then(b' ')?;
     let speaker = match c.word()? {
         b"self" => Speaker::Myself,
         who => Speaker::Direction(parse_f64(std::str::from_utf8(who).ok()?)?),
@@ -430,8 +434,7 @@ fn player(c: &mut Cursor<'_>, last_team: &mut Option<SmolStr>) -> Option<Seen> {
         }
     };
     c.lit(b" (id ")?;
-    let id = c.integer()?;
-    c.byte(b')')?;
+    let id = c.integer_then(b')')?;
     // A Nao shows at most five parts: one allocation.
     let mut parts = Vec::with_capacity(5);
     while c.eat(b" (") {

@@ -62,6 +62,10 @@ const WHOLE_AND_POINT: [(u32, u8); 1024] = {
     table
 };
 
+/// 2^52: adding it to a smaller non-negative double rounds that to an integer (the spacing of
+/// doubles from 2^52 to 2^53 is 1), which can then be read from the sum's bits.
+const TWO_52: f64 = 4_503_599_627_370_496.0;
+
 /// Powers of ten that an `f64` holds exactly (10^0 ..= 10^22).
 const EXACT_POW10: [f64; 23] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
@@ -262,7 +266,6 @@ pub(crate) fn write_f2_then<S: Sink + ?Sized>(out: &mut S, value: f64, then: u8)
 /// (hundredths below 2^52).
 #[inline]
 fn hundredths(magnitude: f64) -> Option<u64> {
-    const TWO_52: f64 = 4_503_599_627_370_496.0;
     let scaled = magnitude * 100.0;
     let shifted = scaled + TWO_52;
     let offset = scaled - (shifted - TWO_52);
@@ -278,7 +281,6 @@ fn hundredths(magnitude: f64) -> Option<u64> {
 /// from one half rounds the same way as the exact value would.
 #[inline(always)]
 fn short_f2(value: f64) -> Option<(u64, usize)> {
-    const TWO_52: f64 = 4_503_599_627_370_496.0;
     let magnitude = value.abs();
     if magnitude < 999.9 {
         let scaled = magnitude * 100.0;

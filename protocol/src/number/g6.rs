@@ -6,7 +6,7 @@
 //! integer is the exactly rounded 6-digit mantissa unless the scaled value is within that
 //! distance of a half. Those values, and everything outside the range, take the exact path.
 
-use super::{DIGIT_PAIRS, EXACT_POW10};
+use super::{DIGIT_PAIRS, EXACT_POW10, TWO_52};
 
 /// 10^-17 to 10^27 as the nearest doubles, for finding the decimal exponent.
 const POW10_FROM_MINUS_17: [f64; 45] = [
@@ -40,7 +40,6 @@ pub(super) fn short_g6(value: f64) -> Option<([u8; 16], usize)> {
     } else {
         magnitude / EXACT_POW10.get((-scale) as usize)?
     };
-    const TWO_52: f64 = 4_503_599_627_370_496.0;
     let shifted = scaled + TWO_52;
     let offset = scaled - (shifted - TWO_52);
     if offset.abs() >= 0.5 - MARGIN {

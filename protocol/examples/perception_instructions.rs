@@ -1,5 +1,5 @@
-//! Runs the benchmark's parse or format a given number of times, for instruction counts that
-//! do not depend on machine load:
+//! Runs the benchmark's parse, format or bare s-expression parse a given number of times, for
+//! instruction counts that do not depend on machine load:
 //!
 //! ```text
 //! valgrind --tool=callgrind target/release/examples/perception_instructions parse 1000
@@ -31,8 +31,12 @@ fn main() {
                 black_box(&perception).write(&mut out);
                 black_box(out.len());
             }
+            "tape" => {
+                let doc = spark_protocol::Document::parse(black_box(&text));
+                black_box(doc.map(|d| d.roots().count()).ok());
+            }
             other => {
-                eprintln!("usage: perception_instructions parse|format [TIMES] (not {other})");
+                eprintln!("usage: perception_instructions parse|format|tape [TIMES] (not {other})");
                 std::process::exit(2);
             }
         }

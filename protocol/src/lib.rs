@@ -3,8 +3,8 @@
 //! The languages SimSpark (rcssserver3d) speaks on its two TCP ports, for Spark-RS's server and
 //! agent and for anyone writing a client:
 //!
-//! - [`sexp`]: s-expressions, parsed with nom into a flat borrowed tape, written back in
-//!   SimSpark's exact layout;
+//! - [`sexp`]: s-expressions, parsed in one byte-class driven pass into a flat borrowed tape,
+//!   written back in SimSpark's exact layout;
 //! - [`codec`]: the 4-byte big-endian length framing as a tokio-util `Decoder`/`Encoder`;
 //! - [`number`]: SimSpark's number formats (`%.2f` for agents, `%g` for monitors) and strict
 //!   number parsing;

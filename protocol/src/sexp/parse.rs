@@ -1,13 +1,14 @@
-//! The s-expression parser: nom for the tokens, an explicit stack for the nesting.
+//! The s-expression parser: a byte-class table for atoms and separators, nom for quoted
+//! strings, an explicit stack for the nesting.
 //!
-//! Nesting is tracked on a heap stack rather than by recursion so that no input, however deep,
-//! can overflow the thread's stack; depth is still capped ([`MAX_DEPTH`]) because nothing
+//! Nesting is tracked on a fixed stack rather than by recursion so that no input, however
+//! deep, can overflow the thread's stack; depth is capped ([`MAX_DEPTH`]) because nothing
 //! SimSpark speaks goes past a handful of levels.
 
 use nom::IResult;
 use nom::Parser;
 use nom::branch::alt;
-use nom::bytes::complete::{tag, take, take_till1, take_while};
+use nom::bytes::complete::{tag, take, take_till1};
 use nom::combinator::recognize;
 use nom::multi::many0_count;
 use nom::sequence::delimited;
@@ -45,14 +46,6 @@ pub(crate) fn is_atom_byte(b: u8) -> bool {
     CLASS[b as usize] & DELIMITER == 0
 }
 
-fn spaces(input: &[u8]) -> IResult<&[u8], &[u8]> {
-    take_while(|b: u8| CLASS[b as usize] & SPACE != 0)(input)
-}
-
-fn atom(input: &[u8]) -> IResult<&[u8], &[u8]> {
-    take_till1(|b: u8| CLASS[b as usize] & DELIMITER != 0)(input)
-}
-
 /// A double-quoted string; a backslash escapes the next byte. Returns the raw contents.
 fn quoted(input: &[u8]) -> IResult<&[u8], &[u8]> {
     delimited(
@@ -67,79 +60,68 @@ fn quoted(input: &[u8]) -> IResult<&[u8], &[u8]> {
 }
 
 /// Parses a whole message: any number of top-level expressions.
+///
+/// One pass over the bytes with the class table deciding each step: separators are skipped,
+/// an atom runs to the next separator or delimiter, parentheses open and close lists on a
+/// fixed stack of [`MAX_DEPTH`] entries (no allocation), and a quoted string goes to nom.
 pub fn parse_document(src: &str) -> Result<Document<'_>, ParseError> {
     if u32::try_from(src.len()).is_err() {
         return Err(ParseError::new(0, ErrorKind::TooLong));
     }
     // A perception has about one node per three bytes; one allocation in the common case.
     let mut nodes: Vec<Node> = Vec::with_capacity(src.len() / 3 + 8);
-    let mut open: Vec<u32> = Vec::new();
+    let mut open = [0u32; MAX_DEPTH];
+    let mut depth = 0;
     let bytes = src.as_bytes();
-    let mut rest = bytes;
-    loop {
-        // Single spaces separate almost every token; skip one without a parser call.
-        if let [b' ', tail @ ..] = rest {
-            rest = tail;
-        }
-        if rest
-            .first()
-            .is_some_and(|&b| CLASS[b as usize] & SPACE != 0)
-        {
-            rest = match spaces(rest) {
-                Ok((r, _)) => r,
-                Err(_) => rest,
-            };
-        }
-        let offset = bytes.len() - rest.len();
-        let Some(first) = rest.first() else {
-            break;
-        };
-        match first {
+    let mut i = 0;
+    while let Some(&b) = bytes.get(i) {
+        match b {
             b'(' => {
-                if open.len() >= MAX_DEPTH {
-                    return Err(ParseError::new(offset, ErrorKind::TooDeep(MAX_DEPTH)));
-                }
-                open.push(nodes.len() as u32);
+                let Some(slot) = open.get_mut(depth) else {
+                    return Err(ParseError::new(i, ErrorKind::TooDeep(MAX_DEPTH)));
+                };
+                *slot = nodes.len() as u32;
+                depth += 1;
                 nodes.push(Node {
-                    offset: offset as u32,
+                    offset: i as u32,
                     len: 0,
                     end: 0,
                     kind: Kind::List,
                 });
-                rest = &rest[1..];
+                i += 1;
             }
             b')' => {
-                let Some(start) = open.pop() else {
-                    return Err(ParseError::new(offset, ErrorKind::UnexpectedClose));
+                let Some(start) = depth.checked_sub(1).and_then(|d| open.get(d)) else {
+                    return Err(ParseError::new(i, ErrorKind::UnexpectedClose));
                 };
                 let end = nodes.len() as u32;
-                if let Some(node) = nodes.get_mut(start as usize) {
+                if let Some(node) = nodes.get_mut(*start as usize) {
                     node.end = end;
-                    node.len = offset as u32 + 1 - node.offset;
+                    node.len = i as u32 + 1 - node.offset;
                 }
-                rest = &rest[1..];
+                depth -= 1;
+                i += 1;
             }
-            b'"' => match quoted(rest) {
-                Ok((r, content)) => {
-                    push_leaf(&mut nodes, offset + 1, content.len(), Kind::Quoted);
-                    rest = r;
+            b'"' => match bytes.get(i..).map(quoted) {
+                Some(Ok((rest, content))) => {
+                    push_leaf(&mut nodes, i + 1, content.len(), Kind::Quoted);
+                    i = bytes.len() - rest.len();
                 }
-                Err(_) => return Err(ParseError::new(offset, ErrorKind::UnclosedString)),
+                _ => return Err(ParseError::new(i, ErrorKind::UnclosedString)),
             },
-            _ => match atom(rest) {
-                Ok((r, content)) => {
-                    push_leaf(&mut nodes, offset, content.len(), Kind::Atom);
-                    rest = r;
+            _ if CLASS[b as usize] & SPACE != 0 => i += 1,
+            _ => {
+                let start = i;
+                i += 1;
+                while bytes.get(i).is_some_and(|&b| is_atom_byte(b)) {
+                    i += 1;
                 }
-                // `atom` only fails on a delimiter, and every delimiter is handled above.
-                Err(_) => return Err(ParseError::new(offset, ErrorKind::UnexpectedClose)),
-            },
+                push_leaf(&mut nodes, start, i - start, Kind::Atom);
+            }
         }
     }
-    if let Some(&outermost) = open.first() {
-        let offset = nodes
-            .get(outermost as usize)
-            .map_or(0, |n| n.offset as usize);
+    if depth > 0 {
+        let offset = nodes.get(open[0] as usize).map_or(0, |n| n.offset as usize);
         return Err(ParseError::new(offset, ErrorKind::Unclosed));
     }
     Ok(Document { src, nodes })

@@ -313,11 +313,11 @@ pub struct Flags {
     /// rapier solver iterations per physics step [default: 1].
     #[arg(long, value_name = "N")]
     pub solver_iterations: Option<usize>,
-    /// PGS iterations inside each solver iteration [default: 8].
+    /// PGS iterations inside each solver iteration [default: 12].
     #[arg(long, value_name = "N")]
     pub pgs_iterations: Option<usize>,
     /// `limbs`: torso, legs and arms as five multibodies, the limbs welded to the torso;
-    /// `whole`: one multibody per robot (1.7 times the cost) [default: limbs].
+    /// `whole`: one multibody per robot (1.6 times the cost) [default: limbs].
     #[arg(long, value_name = "limbs|whole")]
     pub articulation: Option<crate::world::Articulation>,
     /// Length of a half in simulated seconds [default: 300]; more rules in the config file's

@@ -182,7 +182,10 @@ fn rules_from_the_file_under_the_rule_flags() {
 fn articulation_and_pgs_iterations() {
     use crate::world::Articulation;
     let c = parse(&[]);
-    assert_eq!((c.articulation, c.pgs_iterations), (Articulation::Limbs, 8));
+    assert_eq!(
+        (c.articulation, c.pgs_iterations),
+        (Articulation::Limbs, 12)
+    );
     let c = parse(&["--articulation", "whole", "--pgs-iterations", "2"]);
     assert_eq!((c.articulation, c.pgs_iterations), (Articulation::Whole, 2));
     let w = c.world_config();

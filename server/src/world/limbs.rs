@@ -1,7 +1,7 @@
 //! The limbs articulation ([`super::Articulation::Limbs`]): a robot as several multibodies.
 //!
 //! rapier's multibody step builds a dense mass matrix over all DoFs of a multibody for every
-//! link (cost ~ links × DoFs²), so one 28-DoF Nao costs 1.7 times what an 8-DoF torso with
+//! link (cost ~ links × DoFs²), so one 28-DoF Nao costs 1.6 times what an 8-DoF torso with
 //! its head and four 10-12-DoF limbs do. A limb's multibody is rooted at a small virtual body
 //! at the limb's first hinge, welded to the torso by one fixed impulse joint; the hinge itself
 //! stays a multibody DoF, so its servo is the same implicit damping as every other joint's.

@@ -11,7 +11,7 @@
 //!   direct `dWorldStep` solver that SimSpark uses. By default ([`Articulation::Limbs`]) the
 //!   torso with the head and each leg and arm are five multibodies, each limb welded to the
 //!   torso by one fixed impulse joint at its first hinge: rapier's articulated step costs about
-//!   links × DoFs² per multibody, so this is 1.7 times fewer instructions per step than one
+//!   links × DoFs² per multibody, so this is 1.6 times fewer instructions per step than one
 //!   28-DoF multibody ([`Articulation::Whole`]), and it stands as still.
 //! * **Motors** ([`motor`]): SimSpark's hinge motor (target velocity, at most FMax) is expressed as
 //!   implicit per-DoF damping plus a feed-forward torque, which the articulated dynamics solve
@@ -83,10 +83,11 @@ pub struct WorldConfig {
     /// How a robot is split into multibodies.
     pub articulation: Articulation,
     /// rapier's PGS iterations inside each solver iteration (`num_internal_pgs_iterations`).
-    /// They iterate the constraints only (no new articulated dynamics), so they are cheap; the
-    /// welds of [`Articulation::Limbs`] need about 8 to hold the robot as still as one
-    /// multibody does (4: ACC still trembles by 0.05 m/s² after 1 s of standing; 1: the robot
-    /// sags by 9 mm and tilts 4°).
+    /// They iterate the constraints only (no new articulated dynamics), so they are cheap (5 %
+    /// of a step from 8 to 12); the welds of [`Articulation::Limbs`] need them. Default 12: a
+    /// standing robot's GYR stays within 0.1 °/s of rest and its ACC within 0.02 m/s² (8: 0.5
+    /// °/s and 0.06 m/s²; 4: ACC still trembles by 0.05 m/s² after 1 s; 1: the robot sags by
+    /// 9 mm and tilts 4°).
     pub pgs_iterations: usize,
 }
 
@@ -97,7 +98,7 @@ pub enum Articulation {
     /// arms), as multibodies of their own, the limbs welded to the torso.
     #[default]
     Limbs,
-    /// One multibody per robot (the project's first model: 1.7 times the cost).
+    /// One multibody per robot (the project's first model: 1.6 times the cost).
     Whole,
 }
 
@@ -123,7 +124,7 @@ impl Default for WorldConfig {
             range_guard: true,
             acc_lag: false,
             articulation: Articulation::Limbs,
-            pgs_iterations: 8,
+            pgs_iterations: 12,
         }
     }
 }

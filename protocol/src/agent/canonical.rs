@@ -156,7 +156,9 @@ impl<'a> Cursor<'a> {
                 let value = f64::from(cents) / 100.0;
                 self.pos = start + dot + 4;
                 // The sign by its bit: half the numbers are negative, in no predictable order.
-                return Some(f64::from_bits(value.to_bits() | (u64::from(negative) << 63)));
+                return Some(f64::from_bits(
+                    value.to_bits() | (u64::from(negative) << 63),
+                ));
             }
         }
         let value = self.number()?;

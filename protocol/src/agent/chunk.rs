@@ -26,6 +26,12 @@ impl Chunk {
         }
     }
 
+    /// Empties the chunk for the next piece (what the buffer held is overwritten or ignored).
+    #[inline(always)]
+    pub(super) fn clear(&mut self) {
+        self.len = 0;
+    }
+
     /// Appends the first `len` bytes (at most 8) of `word`, first byte lowest.
     #[inline(always)]
     pub(super) fn put(&mut self, (word, len): (u64, usize)) {

@@ -108,9 +108,11 @@ impl Vision {
         // A landmark is about 30 bytes, a line 45, a robot up to 170.
         out.reserve(8 + 48 * self.items.len());
         out.extend_from_slice(b"(See ");
+        // One chunk for every piece: zeroed once, not per piece.
+        let mut chunk = Chunk::new();
         for (i, item) in self.items.iter().enumerate() {
             let space = (u64::from(b' '), usize::from(i > 0));
-            if write_short(out, item, space).is_some() {
+            if write_short(out, &mut chunk, item, space).is_some() {
                 continue;
             }
             if i > 0 {
@@ -130,7 +132,7 @@ impl Vision {
                     write_i64(out, p.id);
                     out.push(b')');
                     for (part, pol) in &p.parts {
-                        if write_short_part(out, part, pol).is_some() {
+                        if write_short_part(out, &mut chunk, part, pol).is_some() {
                             continue;
                         }
                         out.extend_from_slice(b" (");
@@ -165,8 +167,8 @@ impl Vision {
 /// (`space` is that space and its length, 0 or 1), as one [`Chunk`]; `None`, having written
 /// nothing, for anything else.
 #[inline(always)]
-fn write_short(out: &mut Vec<u8>, item: &Seen, space: (u64, usize)) -> Option<()> {
-    let mut c = Chunk::new();
+fn write_short(out: &mut Vec<u8>, c: &mut Chunk, item: &Seen, space: (u64, usize)) -> Option<()> {
+    c.clear();
     c.put(space);
     match item {
         Seen::Object { name, pol } => {
@@ -174,16 +176,16 @@ fn write_short(out: &mut Vec<u8>, item: &Seen, space: (u64, usize)) -> Option<()
             // At most 1 + 1 + 16 + 29 + 1 bytes.
             c.lit(b"(");
             c.put_name(name, b' ')?;
-            put_pol(&mut c, pol);
+            put_pol(c, pol);
             c.lit(b")");
         }
         Seen::Line(a, b) => {
             let (a, b) = (pol_words(a)?, pol_words(b)?);
             // At most 1 + 3 + 29 + 1 + 29 + 1 = 64 bytes, the chunk's capacity.
             c.lit(b"(L ");
-            put_pol(&mut c, a);
+            put_pol(c, a);
             c.lit(b" ");
-            put_pol(&mut c, b);
+            put_pol(c, b);
             c.lit(b")");
         }
         _ => return None,
@@ -195,13 +197,13 @@ fn write_short(out: &mut Vec<u8>, item: &Seen, space: (u64, usize)) -> Option<()
 /// ` (PART (pol D H V))` of a robot with a name of up to 15 bytes and short numbers, as one
 /// [`Chunk`]; `None`, having written nothing, otherwise.
 #[inline(always)]
-fn write_short_part(out: &mut Vec<u8>, part: &str, pol: &Polar) -> Option<()> {
+fn write_short_part(out: &mut Vec<u8>, c: &mut Chunk, part: &str, pol: &Polar) -> Option<()> {
     let pol = pol_words(pol)?;
     // At most 2 + 16 + 29 + 1 bytes.
-    let mut c = Chunk::new();
+    c.clear();
     c.lit(b" (");
     c.put_name(part, b' ')?;
-    put_pol(&mut c, pol);
+    put_pol(c, pol);
     c.lit(b")");
     c.append_to(out);
     Some(())

@@ -147,17 +147,10 @@ pub(crate) fn apply(phys: &mut PhysicsWorld, robot: &mut Robot, gain: f64, h: f6
             gain
         };
         let d = if d.is_finite() { d } else { 0.0 };
-        let Some(link) = phys.multibody_joints.rigid_body_link(dof.child).copied() else {
+        let Some((mb, assembly)) = Robot::dof_slot(phys, dof) else {
             continue;
         };
-        let Some(assembly) = phys
-            .multibody_joints
-            .get_multibody(link.multibody)
-            .and_then(|mb| Some(mb.link(link.id)?.assembly_id()))
-        else {
-            continue;
-        };
-        damping.push((link.multibody, assembly, d));
+        damping.push((mb, assembly, d));
         if v_target != 0.0 && d != 0.0 {
             let parent_rot = rot_from_r(*phys.bodies[dof.parent].rotation());
             let tau = vec_to_r(&(parent_rot * dof.axis_parent * (d * v_target)));

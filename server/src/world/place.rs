@@ -127,17 +127,10 @@ pub(crate) fn set_joint_angles(
     for (d, target) in targets {
         let dof = &robot.dofs[d];
         let (q, _) = Robot::dof_state(phys, dof);
-        let Some(link) = phys.multibody_joints.rigid_body_link(dof.child).copied() else {
+        let Some((mb, assembly)) = Robot::dof_slot(phys, dof) else {
             continue;
         };
-        let Some(assembly) = phys
-            .multibody_joints
-            .get_multibody(link.multibody)
-            .and_then(|mb| Some(mb.link(link.id)?.assembly_id()))
-        else {
-            continue;
-        };
-        disp.push((link.multibody, assembly, (target - q) as f32));
+        disp.push((mb, assembly, (target - q) as f32));
     }
     for tree in &robot.trees {
         let Some(id) = phys

@@ -162,6 +162,13 @@ impl Robot {
         z
     }
 
+    /// The multibody a DoF belongs to and its index among that multibody's DoFs.
+    pub(crate) fn dof_slot(phys: &PhysicsWorld, dof: &Dof) -> Option<(MultibodyIndex, usize)> {
+        let link = phys.multibody_joints.rigid_body_link(dof.child)?;
+        let mb = phys.multibody_joints.get_multibody(link.multibody)?;
+        Some((link.multibody, mb.link(link.id)?.assembly_id()))
+    }
+
     /// Current angle and rate of a DoF (rad, rad/s).
     pub(crate) fn dof_state(phys: &PhysicsWorld, dof: &Dof) -> (f64, f64) {
         let Some(id) = phys.multibody_joints.rigid_body_link(dof.child) else {

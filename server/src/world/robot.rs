@@ -10,7 +10,8 @@ use super::limbs::Tree;
 
 /// One rigid body of a robot (a multibody link).
 pub(crate) struct Link {
-    /// Part name (`body`, `rthigh`, ...); virtual links of universal joints get `NAME#ujoint`.
+    /// Part name (`body`, `rthigh`, ...); virtual links get `NAME#ujoint` (a universal joint's
+    /// middle) or `NAME#root` (a limb's welded root, [`super::limbs`]).
     pub(crate) name: String,
     /// The rapier body.
     pub(crate) handle: RigidBodyHandle,

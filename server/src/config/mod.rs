@@ -208,7 +208,7 @@ struct FileConfig {
     substeps: Option<usize>,
     solver_iterations: Option<usize>,
     pgs_iterations: Option<usize>,
-    articulation: Option<String>,
+    articulation: Option<crate::world::Articulation>,
     rules: Option<RuleSettings>,
 }
 
@@ -497,11 +497,8 @@ impl Flags {
         if let Some(v) = self.pgs_iterations {
             c.pgs_iterations = v;
         }
-        if let Some(v) = &file.articulation {
-            c.articulation = v.parse().map_err(|_| ConfigError::Invalid {
-                name: "articulation",
-                why: "must be limbs or whole",
-            })?;
+        if let Some(v) = file.articulation {
+            c.articulation = v;
         }
         if let Some(v) = self.articulation {
             c.articulation = v;

@@ -200,3 +200,19 @@ fn articulation_and_pgs_iterations() {
         })
     ));
 }
+
+#[test]
+fn articulation_from_the_file() {
+    let dir = std::env::temp_dir().join(format!("spark-artic-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("server.toml");
+    let p = path.to_str().unwrap();
+    std::fs::write(&path, "articulation = \"whole\"\npgs-iterations = 4\n").unwrap();
+    let c = parse(&["--config", p]);
+    assert_eq!(c.articulation, crate::world::Articulation::Whole);
+    assert_eq!(c.pgs_iterations, 4);
+    std::fs::write(&path, "articulation = \"legs\"\n").unwrap();
+    let cli = Cli::try_parse_from(["spark-server", "--config", p]).unwrap();
+    assert!(matches!(cli.flags.resolve(), Err(ConfigError::Toml { .. })));
+    let _ = std::fs::remove_dir_all(&dir);
+}

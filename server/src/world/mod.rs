@@ -91,8 +91,10 @@ pub struct WorldConfig {
     pub pgs_iterations: usize,
 }
 
-/// How a robot's joints are grouped into rapier multibodies.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// How a robot's joints are grouped into rapier multibodies (`limbs` or `whole` in flags and
+/// the config file).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Articulation {
     /// Torso with head, and each limb that carries at least three DoFs (the Nao's legs and
     /// arms), as multibodies of their own, the limbs welded to the torso.

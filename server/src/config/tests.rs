@@ -1,5 +1,9 @@
 //! Tests of the settings: defaults, the file, the preset and the flags.
 
+use std::path::Path;
+
+use clap::Parser as _;
+
 use super::*;
 
 fn parse(args: &[&str]) -> Config {

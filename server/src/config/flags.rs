@@ -1,0 +1,355 @@
+//! The command line: flags and subcommands, and how they resolve with the file and the
+//! preset into one [`Config`].
+
+use std::net::IpAddr;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use clap::{Args, Parser, Subcommand};
+
+use super::file::{FileConfig, read_file};
+use super::{Config, ConfigError, RuleSettings, rules};
+
+/// `spark-server`: the command line.
+#[derive(Debug, Parser)]
+#[command(
+    name = "spark-server",
+    version,
+    about = "Spark-RS: a RoboCup 3D simulation server speaking SimSpark's protocol"
+)]
+pub struct Cli {
+    /// Server flags.
+    #[command(flatten)]
+    pub flags: Flags,
+    /// A subcommand (without one, the server runs).
+    #[command(subcommand)]
+    pub command: Option<CliCommand>,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum CliCommand {
+    /// Benchmark: start this binary in --train mode against raw TCP agents and report
+    /// cycles/s and server CPU time per cycle, next to the bare physics step rate; with
+    /// --real-time, the cycle start lateness of the real-time loop instead.
+    Bench(crate::bench::BenchArgs),
+    /// Serve a recorded game log on the monitor port (pause, step and seek by commands).
+    Replay(crate::replay::ReplayArgs),
+    /// Draw the scene at one moment of a game log into a PNG.
+    Snapshot(crate::snapshot::SnapshotArgs),
+}
+
+/// The server's flags (also usable with a subcommand).
+#[derive(Debug, Clone, Default, Args)]
+pub struct Flags {
+    /// TOML file with the same settings (kebab-case keys: agent-port, real-time, ...).
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// Address to listen on [default: 0.0.0.0].
+    #[arg(long, value_name = "ADDR")]
+    pub bind: Option<IpAddr>,
+    /// Agent port [default: 3100]; 0 picks a free one.
+    #[arg(long, value_name = "PORT")]
+    pub agent_port: Option<u16>,
+    /// Monitor/trainer port [default: 3200]; 0 picks a free one.
+    #[arg(long, value_name = "PORT")]
+    pub monitor_port: Option<u16>,
+    /// Agent sync mode: every cycle waits for `(syn)` from every agent.
+    #[arg(long, overrides_with = "no_sync")]
+    pub sync: bool,
+    /// Turn sync mode off (after a config file or --train turned it on).
+    #[arg(long)]
+    pub no_sync: bool,
+    /// Keep 50 cycles/s of wall time (the default).
+    #[arg(long, overrides_with = "no_real_time")]
+    pub real_time: bool,
+    /// Run as fast as possible.
+    #[arg(long)]
+    pub no_real_time: bool,
+    /// Preset for learning: sync on, real time off (explicit flags still win).
+    #[arg(long)]
+    pub train: bool,
+    /// Reproduce SimSpark's one-cycle action lag: a command shows two perceptions later.
+    #[arg(long)]
+    pub simspark_lag: bool,
+    /// Sync mode: disconnect an agent silent for this many seconds [default: 10].
+    #[arg(long, value_name = "SECONDS")]
+    pub sync_timeout: Option<f64>,
+    /// Perceptions queued per client before whole messages are dropped [default: 64].
+    #[arg(long, value_name = "MESSAGES")]
+    pub send_queue: Option<usize>,
+    /// Largest accepted frame in bytes [default: 1048576].
+    #[arg(long, value_name = "BYTES")]
+    pub max_frame_len: Option<usize>,
+    /// Report ground-truth torso pose to every agent (mypos, myorien, myquat).
+    #[arg(long)]
+    pub ground_truth: bool,
+    /// Network threads [default: 2].
+    #[arg(long, value_name = "N")]
+    pub net_threads: Option<usize>,
+    /// SimSpark's vision noise, `on` or `off` (exact vision) [default: on].
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    pub vision_noise: Option<bool>,
+    /// Seed of the vision noise [default: 0].
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+    /// Address of the monitor port when it differs from --bind (e.g. 127.0.0.1).
+    #[arg(long, value_name = "ADDR")]
+    pub monitor_bind: Option<IpAddr>,
+    /// Refuse trainer commands on the monitor port (the scene stream still flows).
+    #[arg(long)]
+    pub no_trainer: bool,
+    /// Write the game log to FILE (SimSpark's sparkmonitor.log format).
+    #[arg(long, value_name = "FILE")]
+    pub record: Option<PathBuf>,
+    /// Simulated seconds between log lines [default: 0.2].
+    #[arg(long, value_name = "SECONDS")]
+    pub record_step: Option<f64>,
+    /// Physics steps per 0.02 s cycle [default: 1].
+    #[arg(long, value_name = "N")]
+    pub substeps: Option<usize>,
+    /// rapier solver iterations per physics step [default: 1].
+    #[arg(long, value_name = "N")]
+    pub solver_iterations: Option<usize>,
+    /// PGS iterations inside each solver iteration [default: 12].
+    #[arg(long, value_name = "N")]
+    pub pgs_iterations: Option<usize>,
+    /// `limbs`: torso, legs and arms as five multibodies, the limbs welded to the torso;
+    /// `whole`: one multibody per robot (1.6 times the cost) [default: limbs].
+    #[arg(long, value_name = "limbs|whole")]
+    pub articulation: Option<crate::world::Articulation>,
+    /// Length of a half in simulated seconds [default: 300]; more rules in the config file's
+    /// `[rules]` table.
+    #[arg(long, value_name = "SECONDS")]
+    pub half_time: Option<f64>,
+    /// Play one half only.
+    #[arg(long)]
+    pub single_half: bool,
+    /// Kick off by itself after --wait-before-kick-off seconds (no trainer or monitor needed).
+    #[arg(long)]
+    pub automatic_kick_off: bool,
+    /// Seconds before the automatic kick-off [default: 30].
+    #[arg(long, value_name = "SECONDS")]
+    pub wait_before_kick_off: Option<f64>,
+}
+
+fn parse_on_off(s: &str) -> Result<bool, String> {
+    match s {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!("expected on or off, got {s:?}")),
+    }
+}
+
+impl Flags {
+    /// Resolves defaults, the config file, the preset and the flags into one [`Config`].
+    pub fn resolve(&self) -> Result<Config, ConfigError> {
+        let file = match &self.config {
+            Some(path) => read_file(path)?,
+            None => FileConfig::default(),
+        };
+        let mut c = Config::default();
+        let timeout = |s: f64| {
+            if s.is_finite() && s > 0.0 && s < 1e9 {
+                Ok(Duration::from_secs_f64(s))
+            } else {
+                Err(ConfigError::Invalid {
+                    name: "sync-timeout",
+                    why: "must be a positive number of seconds",
+                })
+            }
+        };
+        // The file, key by key.
+        if let Some(v) = file.bind {
+            c.bind = v;
+        }
+        if let Some(v) = file.agent_port {
+            c.agent_port = v;
+        }
+        if let Some(v) = file.monitor_port {
+            c.monitor_port = v;
+        }
+        if file.train == Some(true) {
+            c.sync = true;
+            c.real_time = false;
+        }
+        if let Some(v) = file.sync {
+            c.sync = v;
+        }
+        if let Some(v) = file.real_time {
+            c.real_time = v;
+        }
+        if let Some(v) = file.simspark_lag {
+            c.simspark_lag = v;
+        }
+        if let Some(v) = file.sync_timeout {
+            c.sync_timeout = timeout(v)?;
+        }
+        if let Some(v) = file.send_queue {
+            c.send_queue = v;
+        }
+        if let Some(v) = file.max_frame_len {
+            c.max_frame_len = v;
+        }
+        if let Some(v) = file.ground_truth {
+            c.ground_truth = v;
+        }
+        if let Some(v) = file.net_threads {
+            c.net_threads = v;
+        }
+        if let Some(v) = file.vision_noise {
+            c.vision_noise = v;
+        }
+        if let Some(v) = file.seed {
+            c.seed = v;
+        }
+        if let Some(v) = file.monitor_bind {
+            c.monitor_bind = Some(v);
+        }
+        if let Some(v) = file.trainer {
+            c.trainer = v;
+        }
+        if let Some(v) = file.record {
+            c.record = Some(v);
+        }
+        if let Some(v) = file.record_step {
+            c.record_step = v;
+        }
+        // Then the command line.
+        if self.train {
+            c.sync = true;
+            c.real_time = false;
+        }
+        if let Some(v) = self.bind {
+            c.bind = v;
+        }
+        if let Some(v) = self.agent_port {
+            c.agent_port = v;
+        }
+        if let Some(v) = self.monitor_port {
+            c.monitor_port = v;
+        }
+        if self.sync {
+            c.sync = true;
+        }
+        if self.no_sync {
+            c.sync = false;
+        }
+        if self.real_time {
+            c.real_time = true;
+        }
+        if self.no_real_time {
+            c.real_time = false;
+        }
+        if self.simspark_lag {
+            c.simspark_lag = true;
+        }
+        if let Some(v) = self.sync_timeout {
+            c.sync_timeout = timeout(v)?;
+        }
+        if let Some(v) = self.send_queue {
+            c.send_queue = v;
+        }
+        if let Some(v) = self.max_frame_len {
+            c.max_frame_len = v;
+        }
+        if self.ground_truth {
+            c.ground_truth = true;
+        }
+        if let Some(v) = self.net_threads {
+            c.net_threads = v;
+        }
+        if let Some(v) = self.vision_noise {
+            c.vision_noise = v;
+        }
+        if let Some(v) = self.seed {
+            c.seed = v;
+        }
+        if let Some(v) = self.monitor_bind {
+            c.monitor_bind = Some(v);
+        }
+        if self.no_trainer {
+            c.trainer = false;
+        }
+        if let Some(v) = &self.record {
+            c.record = Some(v.clone());
+        }
+        if let Some(v) = self.record_step {
+            c.record_step = v;
+        }
+        if let Some(v) = file.substeps {
+            c.substeps = v;
+        }
+        if let Some(v) = file.solver_iterations {
+            c.solver_iterations = v;
+        }
+        if let Some(v) = self.substeps {
+            c.substeps = v;
+        }
+        if let Some(v) = self.solver_iterations {
+            c.solver_iterations = v;
+        }
+        if let Some(v) = file.pgs_iterations {
+            c.pgs_iterations = v;
+        }
+        if let Some(v) = self.pgs_iterations {
+            c.pgs_iterations = v;
+        }
+        if let Some(v) = file.articulation {
+            c.articulation = v;
+        }
+        if let Some(v) = self.articulation {
+            c.articulation = v;
+        }
+        if !(1..=64).contains(&c.pgs_iterations) {
+            return Err(ConfigError::Invalid {
+                name: "pgs-iterations",
+                why: "must be 1 to 64",
+            });
+        }
+        if !(1..=64).contains(&c.substeps) {
+            return Err(ConfigError::Invalid {
+                name: "substeps",
+                why: "must be 1 to 64",
+            });
+        }
+        if !(1..=64).contains(&c.solver_iterations) {
+            return Err(ConfigError::Invalid {
+                name: "solver-iterations",
+                why: "must be 1 to 64",
+            });
+        }
+        if !crate::record::valid_step(c.record_step) {
+            return Err(ConfigError::Invalid {
+                name: "record-step",
+                why: "must be a whole number of 0.02 s cycles, at most 3600 s",
+            });
+        }
+        if c.send_queue == 0 {
+            return Err(ConfigError::Invalid {
+                name: "send-queue",
+                why: "must be at least 1",
+            });
+        }
+        if c.max_frame_len == 0 {
+            return Err(ConfigError::Invalid {
+                name: "max-frame-len",
+                why: "must be at least 1",
+            });
+        }
+        if let Some(r) = &file.rules {
+            r.apply(&mut c.rules);
+        }
+        RuleSettings {
+            half_time: self.half_time,
+            single_half_time: self.single_half.then_some(true),
+            automatic_kick_off: self.automatic_kick_off.then_some(true),
+            wait_before_kick_off: self.wait_before_kick_off,
+            ..RuleSettings::default()
+        }
+        .apply(&mut c.rules);
+        rules::validate(&c.rules)?;
+        c.net_threads = c.net_threads.clamp(1, 64);
+        Ok(c)
+    }
+}

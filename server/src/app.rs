@@ -6,7 +6,8 @@ use std::net::SocketAddr;
 use std::sync::Arc;
 
 use crate::config::Config;
-use crate::net::{Doorbell, Listeners, NetConfig};
+use crate::cpu_wake::CpuWake;
+use crate::net::{Doorbell, Listeners};
 use crate::record::Recorder;
 use crate::sim::{Sim, SimConfig, SimStats};
 use crate::world::World;
@@ -38,12 +39,38 @@ pub enum StartError {
     Panicked,
 }
 
-/// The startup line: what the server listens on and in which mode (tests wait for it).
-pub fn startup_line(agent: SocketAddr, monitor: SocketAddr, config: &Config) -> String {
+/// The startup line: what the server listens on and in which mode, and whether the CPUs
+/// are held awake (tests wait for it).
+pub fn startup_line(
+    agent: SocketAddr,
+    monitor: SocketAddr,
+    config: &Config,
+    cpus_awake: bool,
+) -> String {
     format!(
-        "spark-server listening: agents {agent}, monitors {monitor}, {}",
-        config.mode_description()
+        "spark-server listening: agents {agent}, monitors {monitor}, {}{}",
+        config.mode_description(),
+        if cpus_awake { ", CPUs held awake" } else { "" }
     )
+}
+
+/// The CPU latency request if the configuration asks for one; a refusal is logged and the
+/// server runs without it.
+fn hold_cpus_awake(config: &Config) -> Option<CpuWake> {
+    if !config.hold_cpus_awake {
+        return None;
+    }
+    match CpuWake::request() {
+        Ok(held) => Some(held),
+        Err(e) => {
+            tracing::info!(
+                "CPUs not held awake ({e}): sync cycles wait longer for idle CPUs to wake; \
+                 run as root or make {} writable, or pass --no-hold-cpus-awake",
+                crate::cpu_wake::DEVICE
+            );
+            None
+        }
+    }
 }
 
 /// The network runtime: `threads` tokio workers named `name`.
@@ -80,11 +107,7 @@ pub fn run(config: &Config, world: World) -> Result<SimStats, StartError> {
     let (agent, monitor) = listeners.local_addrs().map_err(bind_error)?;
     let (events_tx, events_rx) = std::sync::mpsc::channel();
     let bell = Doorbell::new();
-    let net = NetConfig {
-        send_queue: config.send_queue,
-        max_frame_len: config.max_frame_len,
-        trainer: config.trainer,
-    };
+    let net = config.net_config();
     let recorder = match &config.record {
         Some(path) => Some(Recorder::create(path, config.record_step)?),
         None => None,
@@ -104,8 +127,10 @@ pub fn run(config: &Config, world: World) -> Result<SimStats, StartError> {
             }
         })
         .map_err(StartError::Thread)?;
-    announce(&startup_line(agent, monitor, config));
+    let awake = hold_cpus_awake(config);
+    announce(&startup_line(agent, monitor, config, awake.is_some()));
     let stats = sim.join().map_err(|_| StartError::Panicked)?;
+    drop(awake);
     runtime.shutdown_background();
     Ok(stats)
 }

@@ -102,12 +102,13 @@ pub fn run(args: &BenchArgs) -> Result<(), BenchError> {
         let bare = bare_physics(n, args.cycles, robot_type)?;
         let s = served(n, args.cycles, robot_type, false)?;
         println!(
-            "{n:>3} agents: {:>8.0} cycles/s over TCP, server CPU {:>7.1} µs/cycle (user {:.0}, sys {:.0}, {:.1} context switches); bare physics {:>8.0} steps/s, CPU {:.1} µs/step; served/bare {:.0}%, CPU overhead {:.1} µs/cycle",
+            "{n:>3} agents: {:>8.0} cycles/s over TCP, server CPU {:>7.1} µs/cycle (user {:.0}, sys {:.0}, {:.1} context switches{}); bare physics {:>8.0} steps/s, CPU {:.1} µs/step; served/bare {:.0}%, CPU overhead {:.1} µs/cycle",
             s.rate,
             s.cpu_us,
             s.user_us,
             s.sys_us,
             s.switches,
+            awake_note(s.cpus_awake),
             bare.rate,
             bare.cpu_us,
             100.0 * s.rate / bare.rate,
@@ -116,12 +117,26 @@ pub fn run(args: &BenchArgs) -> Result<(), BenchError> {
         if args.game {
             let g = served(n, args.cycles, robot_type, true)?;
             println!(
-                "{n:>3} agents, game in play (types 0-4): {:>8.0} cycles/s over TCP, server CPU {:>7.1} µs/cycle (user {:.0}, sys {:.0}, {:.1} context switches)",
-                g.rate, g.cpu_us, g.user_us, g.sys_us, g.switches
+                "{n:>3} agents, game in play (types 0-4): {:>8.0} cycles/s over TCP, server CPU {:>7.1} µs/cycle (user {:.0}, sys {:.0}, {:.1} context switches{})",
+                g.rate,
+                g.cpu_us,
+                g.user_us,
+                g.sys_us,
+                g.switches,
+                awake_note(g.cpus_awake)
             );
         }
     }
     Ok(())
+}
+
+/// Whether the served run's CPUs were held awake, for the result line.
+fn awake_note(awake: bool) -> &'static str {
+    if awake {
+        ", CPUs held awake"
+    } else {
+        ", CPUs free to halt"
+    }
 }
 
 /// The bare world's step rate and CPU time per step.
@@ -186,6 +201,8 @@ fn bare_physics(n: usize, cycles: u64, robot_type: u8) -> Result<Bare, BenchErro
 struct ServerProcess {
     child: Child,
     monitor: Option<SocketAddr>,
+    /// Its startup line says it holds the CPUs awake (`crate::cpu_wake`).
+    cpus_awake: bool,
 }
 
 impl Drop for ServerProcess {
@@ -295,7 +312,7 @@ fn start_server() -> Result<(ServerProcess, SocketAddr), BenchError> {
         .env("RUST_LOG", "warn")
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
-        .stderr(Stdio::null())
+        .stderr(Stdio::inherit())
         .spawn()?;
     let stdout = child
         .stdout
@@ -304,6 +321,7 @@ fn start_server() -> Result<(ServerProcess, SocketAddr), BenchError> {
     let mut server = ServerProcess {
         child,
         monitor: None,
+        cpus_awake: false,
     };
     let mut line = String::new();
     BufReader::new(stdout).read_line(&mut line)?;
@@ -316,6 +334,7 @@ fn start_server() -> Result<(ServerProcess, SocketAddr), BenchError> {
     let addr = addr_after("agents ")
         .ok_or_else(|| BenchError::Server(format!("unexpected startup line {line:?}")))?;
     server.monitor = addr_after("monitors ");
+    server.cpus_awake = line.trim_end().ends_with("CPUs held awake");
     Ok((server, addr))
 }
 
@@ -340,6 +359,7 @@ struct Served {
     user_us: f64,
     sys_us: f64,
     switches: f64,
+    cpus_awake: bool,
 }
 
 /// Raw TCP agents, one thread each: each builds a robot with `scene`, sends `init`, then
@@ -381,11 +401,18 @@ impl Agents {
                 )))?;
                 let mut buf = Vec::new();
                 recv(&mut stream, &mut buf)?;
-                let team = if k % 2 == 0 { "BenchL" } else { "BenchR" };
-                let sync = if syn { "(syn)" } else { "" };
-                stream.write_all(&frame(&format!(
-                    "(init (unum {unum})(teamname {team})){sync}"
-                )))?;
+                // Outside a game the robots join no team: SimSpark's type limits would
+                // refuse all but seven robots of one type.
+                let init = if game {
+                    let team = if k % 2 == 0 { "BenchL" } else { "BenchR" };
+                    format!("(init (unum {unum})(teamname {team}))")
+                } else {
+                    String::new()
+                };
+                let first = format!("{init}{}", if syn { "(syn)" } else { "" });
+                if !first.is_empty() {
+                    stream.write_all(&frame(&first))?;
+                }
                 let mut c = 0u64;
                 while !stop.load(Ordering::Relaxed) {
                     recv(&mut stream, &mut buf)?;
@@ -464,6 +491,7 @@ fn served(n: usize, cycles: u64, robot_type: u8, game: bool) -> Result<Served, B
     agents.wait_for(c0 + cycles)?;
     let (c1, u1, t1) = (agents.perceptions(), usage(pid)?, Instant::now());
     agents.stop();
+    let cpus_awake = server.cpus_awake;
     drop(server);
     agents.join();
     let done = (c1 - c0) as f64;
@@ -474,5 +502,6 @@ fn served(n: usize, cycles: u64, robot_type: u8, game: bool) -> Result<Served, B
         user_us: per(u0.user_ticks, u1.user_ticks) * 1e6 / TICKS_PER_S,
         sys_us: per(u0.sys_ticks, u1.sys_ticks) * 1e6 / TICKS_PER_S,
         switches: per(u0.switches, u1.switches),
+        cpus_awake,
     })
 }

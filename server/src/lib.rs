@@ -5,6 +5,7 @@
 pub mod app;
 pub mod bench;
 pub mod config;
+pub mod cpu_wake;
 pub mod game;
 pub mod monitor;
 pub mod net;

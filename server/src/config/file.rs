@@ -34,6 +34,7 @@ pub(super) struct FileConfig {
     pub(super) pgs_iterations: Option<usize>,
     pub(super) articulation: Option<crate::world::Articulation>,
     pub(super) rules: Option<RuleSettings>,
+    pub(super) hold_cpus_awake: Option<bool>,
 }
 
 pub(super) fn read_file(path: &Path) -> Result<FileConfig, ConfigError> {

@@ -66,9 +66,18 @@ pub struct Flags {
     /// Run as fast as possible.
     #[arg(long)]
     pub no_real_time: bool,
-    /// Preset for learning: sync on, real time off (explicit flags still win).
+    /// Preset for learning: sync on, real time off, CPUs held awake (explicit flags still
+    /// win).
     #[arg(long)]
     pub train: bool,
+    /// Keep idle CPUs from halting while the server runs (Linux CPU latency QoS, needs write
+    /// access to /dev/cpu_dma_latency): a sync cycle waits for several wake-ups, and a
+    /// halted CPU is slow to wake, on virtual machines most.
+    #[arg(long, overrides_with = "no_hold_cpus_awake")]
+    pub hold_cpus_awake: bool,
+    /// Let idle CPUs halt (after --train or a config file held them awake).
+    #[arg(long)]
+    pub no_hold_cpus_awake: bool,
     /// Reproduce SimSpark's one-cycle action lag: a command shows two perceptions later.
     #[arg(long)]
     pub simspark_lag: bool,
@@ -170,8 +179,7 @@ impl Flags {
             c.monitor_port = v;
         }
         if file.train == Some(true) {
-            c.sync = true;
-            c.real_time = false;
+            c.train_preset();
         }
         if let Some(v) = file.sync {
             c.sync = v;
@@ -215,10 +223,12 @@ impl Flags {
         if let Some(v) = file.record_step {
             c.record_step = v;
         }
+        if let Some(v) = file.hold_cpus_awake {
+            c.hold_cpus_awake = v;
+        }
         // Then the command line.
         if self.train {
-            c.sync = true;
-            c.real_time = false;
+            c.train_preset();
         }
         if let Some(v) = self.bind {
             c.bind = v;
@@ -276,6 +286,12 @@ impl Flags {
         }
         if let Some(v) = self.record_step {
             c.record_step = v;
+        }
+        if self.hold_cpus_awake {
+            c.hold_cpus_awake = true;
+        }
+        if self.no_hold_cpus_awake {
+            c.hold_cpus_awake = false;
         }
         if let Some(v) = file.substeps {
             c.substeps = v;

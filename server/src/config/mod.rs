@@ -65,6 +65,9 @@ pub struct Config {
     /// The referee's parameters (SimSpark's `naosoccersim.rb` values unless the file's
     /// `[rules]` table or a rule flag changes them).
     pub rules: crate::game::Rules,
+    /// Ask the kernel to keep idle CPUs from halting while the server runs
+    /// ([`crate::cpu_wake`]); on with `--train`.
+    pub hold_cpus_awake: bool,
 }
 
 impl Default for Config {
@@ -92,6 +95,7 @@ impl Default for Config {
             pgs_iterations: crate::world::WorldConfig::default().pgs_iterations,
             articulation: crate::world::WorldConfig::default().articulation,
             rules: crate::game::Rules::default(),
+            hold_cpus_awake: false,
         }
     }
 }
@@ -115,6 +119,13 @@ impl Config {
             max_frame_len: self.max_frame_len,
             trainer: self.trainer,
         }
+    }
+
+    /// The `--train` preset: sync on, real time off, CPUs held awake.
+    fn train_preset(&mut self) {
+        self.sync = true;
+        self.real_time = false;
+        self.hold_cpus_awake = true;
     }
 
     /// The agent listener's address.

@@ -24,8 +24,11 @@ fn defaults_match_simspark() {
 
 #[test]
 fn train_preset_and_explicit_flags() {
+    assert!(!parse(&[]).hold_cpus_awake);
     let c = parse(&["--train"]);
-    assert!(c.sync && !c.real_time);
+    assert!(c.sync && !c.real_time && c.hold_cpus_awake);
+    assert!(!parse(&["--train", "--no-hold-cpus-awake"]).hold_cpus_awake);
+    assert!(parse(&["--hold-cpus-awake"]).hold_cpus_awake);
     let c = parse(&["--train", "--real-time", "--simspark-lag"]);
     assert!(c.sync && c.real_time && c.simspark_lag);
     assert_eq!(c.mode_description(), "sync, real time, simspark lag");

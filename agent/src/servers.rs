@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
+use spark_protocol::startup::StartupLine;
 use tracing::{debug, warn};
 
 /// The servers this process started and has not stopped yet, so a panic anywhere can stop
@@ -170,7 +171,12 @@ impl ServerProcess {
             Ok(Err(e)) => return Err(fail(&mut child, e.to_string())),
             Err(_) => return Err(fail(&mut child, "no startup line in time".into())),
         };
-        let Some((agent, monitor)) = parse_startup_line(&line) else {
+        let Some(StartupLine {
+            agents: agent,
+            monitors: monitor,
+            ..
+        }) = StartupLine::parse(&line)
+        else {
             return Err(fail(
                 &mut child,
                 format!("unexpected startup line {line:?}"),
@@ -220,30 +226,4 @@ fn open_log(path: &Path) -> std::io::Result<std::fs::File> {
         .create(true)
         .append(true)
         .open(path)
-}
-
-/// The agent and monitor addresses of `spark-server listening: agents A, monitors M, ...`.
-pub fn parse_startup_line(line: &str) -> Option<(SocketAddr, SocketAddr)> {
-    let rest = line
-        .trim()
-        .strip_prefix("spark-server listening: agents ")?;
-    let (agent, rest) = rest.split_once(", monitors ")?;
-    let monitor = rest.split(',').next()?;
-    Some((agent.trim().parse().ok()?, monitor.trim().parse().ok()?))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn startup_line() {
-        let (a, m) = parse_startup_line(
-            "spark-server listening: agents 127.0.0.1:40001, monitors 127.0.0.1:40002, sync, no real time\n",
-        )
-        .unwrap();
-        assert_eq!(a.port(), 40001);
-        assert_eq!(m.port(), 40002);
-        assert_eq!(parse_startup_line("hello"), None);
-    }
 }

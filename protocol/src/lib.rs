@@ -9,7 +9,8 @@
 //! - [`number`]: SimSpark's number formats (`%.2f` for agents, `%g` for monitors) and strict
 //!   number parsing;
 //! - typed messages in both directions: [`agent`] (perceptions and effector commands, port
-//!   3100), [`monitor`] (the scene stream, port 3200) and [`trainer`] (commands a monitor sends).
+//!   3100), [`monitor`] (the scene stream, port 3200) and [`trainer`] (commands a monitor sends);
+//! - [`startup`]: the line `spark-server` prints once it listens, which launchers read.
 //!
 //! Every parser returns a [`ParseError`] naming what was wrong and the byte offset; nothing in
 //! this crate panics on input.
@@ -22,6 +23,7 @@ pub mod monitor;
 pub mod number;
 pub mod play_mode;
 pub mod sexp;
+pub mod startup;
 pub mod trainer;
 
 pub use codec::{FrameCodec, FrameError};

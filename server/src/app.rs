@@ -5,6 +5,8 @@ use std::io::Write as _;
 use std::net::SocketAddr;
 use std::sync::Arc;
 
+use spark_protocol::startup::StartupLine;
+
 use crate::config::Config;
 use crate::cpu_wake::CpuWake;
 use crate::net::{Doorbell, Listeners};
@@ -39,19 +41,24 @@ pub enum StartError {
     Panicked,
 }
 
-/// The startup line: what the server listens on and in which mode, and whether the CPUs
-/// are held awake (tests wait for it).
+/// The startup line ([`spark_protocol::startup`]): what the server listens on and in which
+/// mode, and whether the CPUs are held awake (tests and launchers wait for it).
 pub fn startup_line(
     agent: SocketAddr,
     monitor: SocketAddr,
     config: &Config,
     cpus_awake: bool,
 ) -> String {
-    format!(
-        "spark-server listening: agents {agent}, monitors {monitor}, {}{}",
-        config.mode_description(),
-        if cpus_awake { ", CPUs held awake" } else { "" }
-    )
+    let mut mode = config.mode_description();
+    if cpus_awake {
+        mode.push_str(", CPUs held awake");
+    }
+    StartupLine {
+        agents: agent,
+        monitors: monitor,
+        mode,
+    }
+    .to_string()
 }
 
 /// The CPU latency request if the configuration asks for one; a refusal is logged and the

@@ -17,6 +17,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use clap::Args;
+use spark_protocol::startup::StartupLine;
 use spark_rsg::SearchPath;
 
 use crate::world::{World, WorldConfig};
@@ -325,16 +326,11 @@ fn start_server() -> Result<(ServerProcess, SocketAddr), BenchError> {
     };
     let mut line = String::new();
     BufReader::new(stdout).read_line(&mut line)?;
-    let addr_after = |key: &str| -> Option<SocketAddr> {
-        line.split(key)
-            .nth(1)
-            .and_then(|r| r.split(',').next())
-            .and_then(|a| a.trim().parse().ok())
-    };
-    let addr = addr_after("agents ")
+    let startup = StartupLine::parse(&line)
         .ok_or_else(|| BenchError::Server(format!("unexpected startup line {line:?}")))?;
-    server.monitor = addr_after("monitors ");
-    server.cpus_awake = line.trim_end().ends_with("CPUs held awake");
+    server.monitor = Some(startup.monitors);
+    server.cpus_awake = startup.has_mode("CPUs held awake");
+    let addr = startup.agents;
     Ok((server, addr))
 }
 
@@ -468,10 +464,16 @@ impl Agents {
 }
 
 /// Opens the trainer connection that sets PlayOn (kept open for the run by the caller).
+/// Sets PlayOn through a trainer connection, which then reads the monitor stream as a monitor
+/// such as RoboViz would (so the server builds and sends every update instead of skipping them
+/// for a full queue); the reader ends when the server closes the connection, and the returned
+/// stream keeps it open until dropped.
 fn play_on(monitor: Option<SocketAddr>) -> Result<TcpStream, BenchError> {
     let monitor = monitor.ok_or_else(|| BenchError::Server("no monitor port".into()))?;
     let mut m = TcpStream::connect(monitor)?;
     m.write_all(&frame("(playMode PlayOn)"))?;
+    let mut reader = m.try_clone()?;
+    std::thread::spawn(move || std::io::copy(&mut reader, &mut std::io::sink()));
     Ok(m)
 }
 

@@ -16,6 +16,7 @@ use std::time::{Duration, Instant};
 
 use spark_protocol::agent::Perception;
 use spark_protocol::monitor::MonitorMessage;
+use spark_protocol::startup::StartupLine;
 
 /// How long a test waits for one message before it fails.
 pub const RECV_TIMEOUT: Duration = Duration::from_secs(20);
@@ -131,19 +132,10 @@ impl Server {
         let startup_line = rx
             .recv_timeout(Duration::from_secs(60))
             .expect("server printed its startup line");
-        let addr_after = |key: &str| -> SocketAddr {
-            let rest = &startup_line
-                [startup_line.find(key).expect("address in startup line") + key.len()..];
-            rest.split(',')
-                .next()
-                .unwrap_or("")
-                .trim()
-                .parse()
-                .expect("socket address")
-        };
+        let line = StartupLine::parse(&startup_line).expect("a startup line with two addresses");
         Server {
-            agent_addr: addr_after("agents "),
-            monitor_addr: addr_after("monitors "),
+            agent_addr: line.agents,
+            monitor_addr: line.monitors,
             startup_line,
             child,
             log_path,

@@ -6,6 +6,7 @@ use std::fs::OpenOptions;
 use std::io::Read as _;
 
 use spark_e2e::Server;
+use spark_protocol::startup::StartupLine;
 
 const DEVICE: &str = "/dev/cpu_dma_latency";
 
@@ -20,9 +21,14 @@ fn latency_bound() -> Option<i32> {
 #[test]
 fn train_holds_the_cpus_awake_when_allowed_and_says_so() {
     let allowed = OpenOptions::new().write(true).open(DEVICE).is_ok();
+    let held = |server: &Server| {
+        StartupLine::parse(&server.startup_line)
+            .expect("a startup line")
+            .has_mode("CPUs held awake")
+    };
     let server = Server::start(&["--train"]);
     assert_eq!(
-        server.startup_line.ends_with(", CPUs held awake"),
+        held(&server),
         allowed,
         "startup line {:?} (device writable: {allowed})",
         server.startup_line
@@ -41,11 +47,7 @@ fn train_holds_the_cpus_awake_when_allowed_and_says_so() {
 
     for flags in [&["--train", "--no-hold-cpus-awake"][..], &["--sync"][..]] {
         let server = Server::start(flags);
-        assert!(
-            !server.startup_line.contains("CPUs held awake"),
-            "{flags:?}: {:?}",
-            server.startup_line
-        );
+        assert!(!held(&server), "{flags:?}: {:?}", server.startup_line);
         assert!(!server.log().contains("CPUs not held awake"), "{flags:?}");
     }
 }

@@ -258,14 +258,9 @@ fn window(
     seconds: f64,
     game: bool,
 ) -> Result<(u64, u64), BenchError> {
-    // The trainer connection stays open for the run and is read, as a monitor would (so the
-    // monitor feed is built and sent every other cycle, not skipped on a full queue); the
-    // reader ends when the server closes the connection.
+    // The trainer connection stays open for the run and is read, as a monitor would.
     let _trainer = if game {
-        let t = play_on(Some(server.monitor))?;
-        let mut reader = t.try_clone()?;
-        std::thread::spawn(move || std::io::copy(&mut reader, &mut std::io::sink()));
-        Some(t)
+        Some(play_on(Some(server.monitor))?)
     } else {
         None
     };

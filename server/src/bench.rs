@@ -76,16 +76,21 @@ fn effectors(robot_type: u8) -> Vec<String> {
     v
 }
 
-fn sine_command(effectors: &[String], t: f64, phase: f64, syn: bool) -> String {
-    let mut s = String::with_capacity(400);
+/// Writes the framed command of one reply into `out` (reused, so the agents allocate
+/// nothing per cycle): a sine velocity on every joint, and `(syn)` if asked.
+fn sine_frame(out: &mut Vec<u8>, effectors: &[String], t: f64, phase: f64, syn: bool) {
+    out.clear();
+    out.extend_from_slice(&[0; 4]);
     for (i, e) in effectors.iter().enumerate() {
         let v = 1.5 * (std::f64::consts::TAU * 0.5 * t + phase + i as f64 * 0.3).cos();
-        s.push_str(&format!("({e} {v:.3})"));
+        // Writing into a Vec cannot fail.
+        let _ = write!(out, "({e} {v:.3})");
     }
     if syn {
-        s.push_str("(syn)");
+        out.extend_from_slice(b"(syn)");
     }
-    s
+    let len = (out.len() - 4) as u32;
+    out[..4].copy_from_slice(&len.to_be_bytes());
 }
 
 /// Runs the bench and prints one line per agent count.
@@ -341,7 +346,7 @@ fn frame(payload: &str) -> Vec<u8> {
     f
 }
 
-fn recv(stream: &mut TcpStream, buf: &mut Vec<u8>) -> std::io::Result<()> {
+fn recv(stream: &mut impl Read, buf: &mut Vec<u8>) -> std::io::Result<()> {
     let mut len = [0u8; 4];
     stream.read_exact(&mut len)?;
     buf.resize(u32::from_be_bytes(len) as usize, 0);
@@ -409,15 +414,19 @@ impl Agents {
                 if !first.is_empty() {
                     stream.write_all(&frame(&first))?;
                 }
+                // Buffered reads: a perception usually arrives whole, so one read syscall
+                // takes in its header and body.
+                let mut reader = BufReader::with_capacity(1 << 16, stream.try_clone()?);
+                let mut reply = Vec::with_capacity(1024);
                 let mut c = 0u64;
                 while !stop.load(Ordering::Relaxed) {
-                    recv(&mut stream, &mut buf)?;
+                    recv(&mut reader, &mut buf)?;
                     c += 1;
                     if k == 0 {
                         counter.fetch_add(1, Ordering::Relaxed);
                     }
-                    let cmd = sine_command(&eff, c as f64 * 0.02, k as f64, syn);
-                    stream.write_all(&frame(&cmd))?;
+                    sine_frame(&mut reply, &eff, c as f64 * 0.02, k as f64, syn);
+                    stream.write_all(&reply)?;
                 }
                 Ok(())
             }));

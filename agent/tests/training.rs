@@ -107,12 +107,18 @@ fn children() -> Vec<u32> {
     pids
 }
 
-fn server_children() -> Vec<u32> {
+/// The servers a run into `out` started: `spark-server` children whose log (stderr) is in
+/// `out/servers/` (other tests of this file run at the same time with servers of their own).
+fn server_children(out: &Path) -> Vec<u32> {
+    let logs = out.join("servers");
+    let logs = std::fs::canonicalize(&logs).unwrap_or(logs);
     children()
         .into_iter()
         .filter(|pid| {
             std::fs::read_to_string(format!("/proc/{pid}/comm"))
                 .is_ok_and(|c| c.trim() == "spark-server")
+                && std::fs::read_link(format!("/proc/{pid}/fd/2"))
+                    .is_ok_and(|log| log.starts_with(&logs))
         })
         .collect()
 }
@@ -127,7 +133,7 @@ fn a_killed_server_is_restarted_and_training_resumes_from_its_checkpoint() {
         let deadline = Instant::now() + Duration::from_secs(120);
         // Wait for both servers and the first progress row, then kill one server.
         while Instant::now() < deadline {
-            let servers = server_children();
+            let servers = server_children(&out);
             let rows = std::fs::read_to_string(out.join("progress.csv"))
                 .map(|t| t.lines().count())
                 .unwrap_or(0);
@@ -156,6 +162,10 @@ fn a_killed_server_is_restarted_and_training_resumes_from_its_checkpoint() {
     let saved = read_checkpoint(&dir.path().join("checkpoint")).unwrap();
     assert_eq!(saved.counters.updates, first.counters.updates);
     assert_eq!(saved.counters.steps, first.counters.steps);
+    // And so is the optimiser's state, one Adam step per update.
+    let checkpoint = dir.path().join("checkpoint");
+    let steps = Global::load(&checkpoint).unwrap().optimizer_steps();
+    assert_eq!(steps, first.counters.updates as i64);
 
     let second = train(
         &s,
@@ -169,6 +179,9 @@ fn a_killed_server_is_restarted_and_training_resumes_from_its_checkpoint() {
     );
     assert!(second.counters.steps >= first.counters.steps + 5_000);
     assert!(second.counters.episodes >= first.counters.episodes);
+    // The resumed run's Adam counted on from the first run's state instead of starting over.
+    let resumed = Global::load(&checkpoint).unwrap();
+    assert_eq!(resumed.optimizer_steps(), second.counters.updates as i64);
 }
 
 #[test]

@@ -4,7 +4,9 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
-use tch::{Kind, TchError, Tensor, nn, nn::OptimizerConfig as _};
+use tch::{Kind, TchError, Tensor};
+
+use super::adam::Adam;
 
 use super::{A3cConfig, ActorCritic, ModelShape};
 
@@ -33,7 +35,7 @@ pub struct Checkpoint {
 /// The global model, its optimiser and the counters.
 pub struct Global {
     model: ActorCritic,
-    optimizer: nn::Optimizer,
+    optimizer: Adam,
     variables: Vec<(String, Tensor)>,
     config: A3cConfig,
     /// Progress so far.
@@ -55,9 +57,9 @@ impl Global {
     }
 
     fn with_model(model: ActorCritic, config: A3cConfig) -> Result<Global, TchError> {
-        let optimizer = nn::Adam::default().build(&model.vs, config.learning_rate)?;
         let mut variables: Vec<(String, Tensor)> = model.vs.variables().into_iter().collect();
         variables.sort_by(|a, b| a.0.cmp(&b.0));
+        let optimizer = Adam::new(&variables, config.learning_rate);
         // Workers copy their gradients into the global variables' gradient tensors, which
         // exist only after a backward pass: run one that leaves them all zero.
         let zero: Tensor = variables.iter().map(|(_, v)| v.sum(Kind::Float)).fold(
@@ -106,20 +108,25 @@ impl Global {
             }
             Ok(())
         })?;
-        self.optimizer.step();
+        self.optimizer.step(&self.variables)?;
         self.counters.updates += 1;
         self.counters.steps += steps;
         Ok(())
     }
 
-    /// Saves the weights and counters into `dir` (`model.safetensors`, `checkpoint.json`),
-    /// writing to temporary names first so a crash never leaves half a checkpoint.
+    /// Saves the weights, the optimiser state and the counters into `dir`
+    /// (`model.safetensors`, `optimizer.safetensors`, `checkpoint.json`), each written to a
+    /// temporary name first so a crash never leaves half a file.
     pub fn save(&self, dir: &Path) -> Result<(), CheckpointError> {
         std::fs::create_dir_all(dir).map_err(|e| CheckpointError::io(dir, e))?;
-        let weights = dir.join("model.safetensors");
+        let weights = dir.join(WEIGHTS);
         let tmp = dir.join("model.tmp.safetensors");
         self.model.vs.save(&tmp)?;
         std::fs::rename(&tmp, &weights).map_err(|e| CheckpointError::io(&weights, e))?;
+        let state = dir.join(OPTIMIZER);
+        let tmp = dir.join("optimizer.tmp.safetensors");
+        self.optimizer.save(&tmp)?;
+        std::fs::rename(&tmp, &state).map_err(|e| CheckpointError::io(&state, e))?;
         let meta = Checkpoint {
             shape: self.model.shape(),
             config: self.config,
@@ -135,15 +142,36 @@ impl Global {
         std::fs::rename(&tmp, &path).map_err(|e| CheckpointError::io(&path, e))
     }
 
-    /// Loads a checkpoint folder (weights and counters; the optimiser starts fresh).
+    /// Loads a checkpoint folder: weights, counters and the optimiser state (a checkpoint
+    /// written before the state was saved resumes with fresh moments, and says so).
     pub fn load(dir: &Path) -> Result<Global, CheckpointError> {
         let meta = read_checkpoint(dir)?;
         let mut g = Global::new(meta.shape, meta.config)?;
-        g.model.vs.load(dir.join("model.safetensors"))?;
+        g.model.vs.load(dir.join(WEIGHTS))?;
+        let state = dir.join(OPTIMIZER);
+        if state.exists() {
+            g.optimizer.load(&state)?;
+        } else {
+            tracing::info!(
+                "{}: no optimiser state, Adam's moments start at zero",
+                dir.display()
+            );
+        }
         g.counters = meta.counters;
         Ok(g)
     }
+
+    /// Optimiser updates behind the current state (equals `counters.updates` unless the
+    /// checkpoint predates saved optimiser state).
+    pub fn optimizer_steps(&self) -> i64 {
+        self.optimizer.steps()
+    }
 }
+
+/// The weights in a checkpoint folder.
+const WEIGHTS: &str = "model.safetensors";
+/// The optimiser state in a checkpoint folder.
+const OPTIMIZER: &str = "optimizer.safetensors";
 
 /// Reads `checkpoint.json` of a checkpoint folder.
 pub fn read_checkpoint(dir: &Path) -> Result<Checkpoint, CheckpointError> {

@@ -1,12 +1,13 @@
 //! Asynchronous advantage actor-critic (Mnih et al. 2016) on tch.
 //!
-//! A global model and one shared Adam optimiser sit behind a mutex ([`Global`]); each worker
-//! thread keeps its own local copy of the model and its own world, collects an n-step
-//! rollout with the local copy, computes the actor-critic gradients locally, and then, under
+//! A global model and one shared Adam optimiser (its state checkpointed, `adam`) sit behind a
+//! mutex ([`Global`]); each worker thread keeps its own local copy of the model and its own
+//! world, collects an n-step rollout with the local copy, computes the actor-critic gradients locally, and then, under
 //! the lock, writes them into the global variables, steps the optimiser and copies the new
 //! weights back. tch tensors are `Send` but not `Sync`, which is why the global side is
 //! only ever touched under the lock.
 
+mod adam;
 mod global;
 mod model;
 mod rollout;

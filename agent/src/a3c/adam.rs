@@ -56,6 +56,10 @@ impl Adam {
         let t = self.step as f64;
         let step_size = self.learning_rate / (1.0 - BETA1.powf(t));
         let correction2 = (1.0 - BETA2.powf(t)).sqrt();
+        // PyTorch's p -= step_size * m / (sqrt(v) / c2 + eps), written as
+        // p += m / ((sqrt(v) + eps * c2) * (-1 / (step_size * c2))) so that one temporary
+        // and seven tensor calls per variable do it (the update runs under the global lock).
+        let scale = -1.0 / (step_size * correction2);
         tch::no_grad(|| -> Result<(), TchError> {
             for ((_, var), (_, m, v)) in variables.iter().zip(&mut self.moments) {
                 let g = var.grad();
@@ -64,11 +68,11 @@ impl Adam {
                 }
                 // The in-place calls return the tensor they changed; nothing to keep.
                 let _ = m.f_lerp_(&g, 1.0 - BETA1)?;
-                let _ = v.f_mul_scalar_(BETA2)?;
-                let _ = v.f_add_(&g.f_mul(&g)?.f_mul_scalar(1.0 - BETA2)?)?;
-                let denom = v.f_sqrt()?.f_div_scalar(correction2)?.f_add_scalar(EPS)?;
-                let mut var = var.shallow_clone();
-                let _ = var.f_sub_(&m.f_div(&denom)?.f_mul_scalar(step_size)?)?;
+                let _ = v.f_lerp_(&g.f_square()?, 1.0 - BETA2)?;
+                let mut denom = v.f_sqrt()?;
+                let _ = denom.f_add_scalar_(EPS * correction2)?;
+                let _ = denom.f_mul_scalar_(scale)?;
+                let _ = var.shallow_clone().f_addcdiv_(m, &denom)?;
             }
             Ok(())
         })
@@ -162,7 +166,10 @@ mod tests {
 
     #[test]
     fn matches_torch_adam() {
-        let (ours_vs, torch_vs) = (model(3), model(3));
+        // Same weights by copy: the seed is global to libtorch and other tests draw from it
+        // in parallel.
+        let (ours_vs, mut torch_vs) = (model(3), model(3));
+        torch_vs.copy(&ours_vs).unwrap();
         let (ours, theirs) = (variables(&ours_vs), variables(&torch_vs));
         let mut adam = Adam::new(&ours, 1e-2);
         let mut torch_adam = nn::Adam::default().build(&torch_vs, 1e-2).unwrap();

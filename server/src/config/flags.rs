@@ -168,154 +168,65 @@ impl Flags {
                 })
             }
         };
+        // Settings that are a plain value in the file and an optional value on the command
+        // line: the file's, then the flag's.
+        macro_rules! layer {
+            ($src:expr; $($field:ident),* $(,)?) => {
+                $(if let Some(v) = $src.$field {
+                    c.$field = v;
+                })*
+            };
+        }
         // The file, key by key.
-        if let Some(v) = file.bind {
-            c.bind = v;
-        }
-        if let Some(v) = file.agent_port {
-            c.agent_port = v;
-        }
-        if let Some(v) = file.monitor_port {
-            c.monitor_port = v;
-        }
         if file.train == Some(true) {
             c.train_preset();
         }
-        if let Some(v) = file.sync {
-            c.sync = v;
-        }
-        if let Some(v) = file.real_time {
-            c.real_time = v;
-        }
-        if let Some(v) = file.simspark_lag {
-            c.simspark_lag = v;
-        }
+        layer!(file; bind, agent_port, monitor_port, sync, real_time, simspark_lag, send_queue,
+            max_frame_len, ground_truth, net_threads, vision_noise, seed, trainer, record_step,
+            hold_cpus_awake, substeps, solver_iterations, pgs_iterations, articulation);
         if let Some(v) = file.sync_timeout {
             c.sync_timeout = timeout(v)?;
-        }
-        if let Some(v) = file.send_queue {
-            c.send_queue = v;
-        }
-        if let Some(v) = file.max_frame_len {
-            c.max_frame_len = v;
-        }
-        if let Some(v) = file.ground_truth {
-            c.ground_truth = v;
-        }
-        if let Some(v) = file.net_threads {
-            c.net_threads = v;
-        }
-        if let Some(v) = file.vision_noise {
-            c.vision_noise = v;
-        }
-        if let Some(v) = file.seed {
-            c.seed = v;
         }
         if let Some(v) = file.monitor_bind {
             c.monitor_bind = Some(v);
         }
-        if let Some(v) = file.trainer {
-            c.trainer = v;
-        }
         if let Some(v) = file.record {
             c.record = Some(v);
         }
-        if let Some(v) = file.record_step {
-            c.record_step = v;
-        }
-        if let Some(v) = file.hold_cpus_awake {
-            c.hold_cpus_awake = v;
-        }
-        // Then the command line.
+        // Then the command line: the preset, the valued flags, the switches.
         if self.train {
             c.train_preset();
         }
-        if let Some(v) = self.bind {
-            c.bind = v;
-        }
-        if let Some(v) = self.agent_port {
-            c.agent_port = v;
-        }
-        if let Some(v) = self.monitor_port {
-            c.monitor_port = v;
-        }
-        if self.sync {
-            c.sync = true;
-        }
-        if self.no_sync {
-            c.sync = false;
-        }
-        if self.real_time {
-            c.real_time = true;
-        }
-        if self.no_real_time {
-            c.real_time = false;
-        }
-        if self.simspark_lag {
-            c.simspark_lag = true;
-        }
+        layer!(self; bind, agent_port, monitor_port, send_queue, max_frame_len, net_threads,
+            vision_noise, seed, record_step, substeps, solver_iterations, pgs_iterations,
+            articulation);
         if let Some(v) = self.sync_timeout {
             c.sync_timeout = timeout(v)?;
-        }
-        if let Some(v) = self.send_queue {
-            c.send_queue = v;
-        }
-        if let Some(v) = self.max_frame_len {
-            c.max_frame_len = v;
-        }
-        if self.ground_truth {
-            c.ground_truth = true;
-        }
-        if let Some(v) = self.net_threads {
-            c.net_threads = v;
-        }
-        if let Some(v) = self.vision_noise {
-            c.vision_noise = v;
-        }
-        if let Some(v) = self.seed {
-            c.seed = v;
         }
         if let Some(v) = self.monitor_bind {
             c.monitor_bind = Some(v);
         }
-        if self.no_trainer {
-            c.trainer = false;
-        }
         if let Some(v) = &self.record {
             c.record = Some(v.clone());
         }
-        if let Some(v) = self.record_step {
-            c.record_step = v;
-        }
-        if self.hold_cpus_awake {
-            c.hold_cpus_awake = true;
-        }
-        if self.no_hold_cpus_awake {
-            c.hold_cpus_awake = false;
-        }
-        if let Some(v) = file.substeps {
-            c.substeps = v;
-        }
-        if let Some(v) = file.solver_iterations {
-            c.solver_iterations = v;
-        }
-        if let Some(v) = self.substeps {
-            c.substeps = v;
-        }
-        if let Some(v) = self.solver_iterations {
-            c.solver_iterations = v;
-        }
-        if let Some(v) = file.pgs_iterations {
-            c.pgs_iterations = v;
-        }
-        if let Some(v) = self.pgs_iterations {
-            c.pgs_iterations = v;
-        }
-        if let Some(v) = file.articulation {
-            c.articulation = v;
-        }
-        if let Some(v) = self.articulation {
-            c.articulation = v;
+        for (on, off, setting) in [
+            (self.sync, self.no_sync, &mut c.sync),
+            (self.real_time, self.no_real_time, &mut c.real_time),
+            (
+                self.hold_cpus_awake,
+                self.no_hold_cpus_awake,
+                &mut c.hold_cpus_awake,
+            ),
+            (self.simspark_lag, false, &mut c.simspark_lag),
+            (self.ground_truth, false, &mut c.ground_truth),
+            (false, self.no_trainer, &mut c.trainer),
+        ] {
+            if on {
+                *setting = true;
+            }
+            if off {
+                *setting = false;
+            }
         }
         if !(1..=64).contains(&c.pgs_iterations) {
             return Err(ConfigError::Invalid {

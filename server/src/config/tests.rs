@@ -223,3 +223,95 @@ fn articulation_from_the_file() {
     assert!(matches!(cli.flags.resolve(), Err(ConfigError::Toml { .. })));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every key of the file and every flag reaches its setting: each set to a value unlike the
+/// default, the file's and the command line's resolve to the same configuration.
+#[test]
+fn every_file_key_and_flag_reaches_the_config() {
+    let dir = std::env::temp_dir().join(format!("spark-config-all-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("all.toml");
+    std::fs::write(
+        &path,
+        "bind = \"127.0.0.2\"\nagent-port = 4101\nmonitor-port = 4201\nsync = true\n\
+         real-time = false\nsimspark-lag = true\nsync-timeout = 3.5\nsend-queue = 7\n\
+         max-frame-len = 9999\nground-truth = true\nnet-threads = 3\nvision-noise = false\n\
+         seed = 77\nmonitor-bind = \"127.0.0.3\"\ntrainer = false\nrecord = \"g.log\"\n\
+         record-step = 0.4\nsubsteps = 2\nsolver-iterations = 3\npgs-iterations = 5\n\
+         articulation = \"whole\"\nhold-cpus-awake = true\n",
+    )
+    .unwrap();
+    let from_file = parse(&["--config", path.to_str().unwrap()]);
+    let from_flags = parse(&[
+        "--bind",
+        "127.0.0.2",
+        "--agent-port",
+        "4101",
+        "--monitor-port",
+        "4201",
+        "--sync",
+        "--no-real-time",
+        "--simspark-lag",
+        "--sync-timeout",
+        "3.5",
+        "--send-queue",
+        "7",
+        "--max-frame-len",
+        "9999",
+        "--ground-truth",
+        "--net-threads",
+        "3",
+        "--vision-noise",
+        "off",
+        "--seed",
+        "77",
+        "--monitor-bind",
+        "127.0.0.3",
+        "--no-trainer",
+        "--record",
+        "g.log",
+        "--record-step",
+        "0.4",
+        "--substeps",
+        "2",
+        "--solver-iterations",
+        "3",
+        "--pgs-iterations",
+        "5",
+        "--articulation",
+        "whole",
+        "--hold-cpus-awake",
+    ]);
+    assert_eq!(from_file, from_flags);
+    let d = Config::default();
+    let differs = [
+        from_file.bind != d.bind,
+        from_file.agent_port != d.agent_port,
+        from_file.monitor_port != d.monitor_port,
+        from_file.sync != d.sync,
+        from_file.real_time != d.real_time,
+        from_file.simspark_lag != d.simspark_lag,
+        from_file.sync_timeout != d.sync_timeout,
+        from_file.send_queue != d.send_queue,
+        from_file.max_frame_len != d.max_frame_len,
+        from_file.ground_truth != d.ground_truth,
+        from_file.net_threads != d.net_threads,
+        from_file.vision_noise != d.vision_noise,
+        from_file.seed != d.seed,
+        from_file.monitor_bind != d.monitor_bind,
+        from_file.trainer != d.trainer,
+        from_file.record != d.record,
+        from_file.record_step != d.record_step,
+        from_file.substeps != d.substeps,
+        from_file.solver_iterations != d.solver_iterations,
+        from_file.pgs_iterations != d.pgs_iterations,
+        from_file.articulation != d.articulation,
+        from_file.hold_cpus_awake != d.hold_cpus_awake,
+    ];
+    let unchanged: Vec<usize> = (0..differs.len()).filter(|&i| !differs[i]).collect();
+    assert!(
+        unchanged.is_empty(),
+        "settings left at their default: {unchanged:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

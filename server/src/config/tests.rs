@@ -1,6 +1,6 @@
 //! Tests of the settings: defaults, the file, the preset and the flags.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use clap::Parser as _;
 
@@ -10,6 +10,20 @@ fn parse(args: &[&str]) -> Config {
     let cli = Cli::try_parse_from(std::iter::once("spark-server").chain(args.iter().copied()))
         .expect("flags parse");
     cli.flags.resolve().expect("config resolves")
+}
+
+/// A config file path in a fresh scratch folder of its own (`tag` keeps tests apart); the
+/// folder is removed by [`remove_scratch`].
+fn scratch_file(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("spark-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join("server.toml")
+}
+
+fn remove_scratch(file: &Path) {
+    if let Some(dir) = file.parent() {
+        let _ = std::fs::remove_dir_all(dir);
+    }
 }
 
 #[test]
@@ -57,9 +71,7 @@ fn vision_noise_and_seed() {
 
 #[test]
 fn config_file_under_flags() {
-    let dir = std::env::temp_dir().join(format!("spark-config-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("server.toml");
+    let path = scratch_file("config");
     std::fs::write(
         &path,
         "train = true\nagent-port = 4100\nsync-timeout = 2.5\n",
@@ -83,7 +95,7 @@ fn config_file_under_flags() {
         cli.flags.resolve(),
         Err(ConfigError::Invalid { .. })
     ));
-    let _ = std::fs::remove_dir_all(&dir);
+    remove_scratch(&path);
 }
 
 #[test]
@@ -123,9 +135,7 @@ fn monitor_bind_trainer_and_record() {
 
 #[test]
 fn rules_from_the_file_under_the_rule_flags() {
-    let dir = std::env::temp_dir().join(format!("spark-rules-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("server.toml");
+    let path = scratch_file("rules");
     let p = path.to_str().unwrap();
     std::fs::write(
         &path,
@@ -182,7 +192,7 @@ fn rules_from_the_file_under_the_rule_flags() {
             ..
         })
     ));
-    let _ = std::fs::remove_dir_all(&dir);
+    remove_scratch(&path);
 }
 
 #[test]
@@ -210,9 +220,7 @@ fn articulation_and_pgs_iterations() {
 
 #[test]
 fn articulation_from_the_file() {
-    let dir = std::env::temp_dir().join(format!("spark-artic-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("server.toml");
+    let path = scratch_file("artic");
     let p = path.to_str().unwrap();
     std::fs::write(&path, "articulation = \"whole\"\npgs-iterations = 4\n").unwrap();
     let c = parse(&["--config", p]);
@@ -221,16 +229,14 @@ fn articulation_from_the_file() {
     std::fs::write(&path, "articulation = \"legs\"\n").unwrap();
     let cli = Cli::try_parse_from(["spark-server", "--config", p]).unwrap();
     assert!(matches!(cli.flags.resolve(), Err(ConfigError::Toml { .. })));
-    let _ = std::fs::remove_dir_all(&dir);
+    remove_scratch(&path);
 }
 
 /// Every key of the file and every flag reaches its setting: each set to a value unlike the
 /// default, the file's and the command line's resolve to the same configuration.
 #[test]
 fn every_file_key_and_flag_reaches_the_config() {
-    let dir = std::env::temp_dir().join(format!("spark-config-all-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("all.toml");
+    let path = scratch_file("config-all");
     std::fs::write(
         &path,
         "bind = \"127.0.0.2\"\nagent-port = 4101\nmonitor-port = 4201\nsync = true\n\
@@ -313,5 +319,5 @@ fn every_file_key_and_flag_reaches_the_config() {
         unchanged.is_empty(),
         "settings left at their default: {unchanged:?}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
+    remove_scratch(&path);
 }

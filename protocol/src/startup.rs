@@ -10,6 +10,9 @@
 use std::fmt;
 use std::net::SocketAddr;
 
+/// The mode word of a server that holds the CPUs out of idle states (`--hold-cpus-awake`).
+pub const CPUS_HELD_AWAKE: &str = "CPUs held awake";
+
 const PREFIX: &str = "spark-server listening: agents ";
 const MONITORS: &str = ", monitors ";
 
@@ -63,7 +66,7 @@ mod tests {
         let line = StartupLine::parse(text).expect("a startup line");
         assert_eq!(line.agents, "127.0.0.1:40001".parse().unwrap());
         assert_eq!(line.monitors, "[::1]:40002".parse().unwrap());
-        assert!(line.has_mode("sync") && line.has_mode("CPUs held awake"));
+        assert!(line.has_mode("sync") && line.has_mode(CPUS_HELD_AWAKE));
         assert!(!line.has_mode("real time") && !line.has_mode("no sync"));
         assert_eq!(line.to_string(), text.trim_end());
         assert_eq!(StartupLine::parse(&line.to_string()), Some(line));

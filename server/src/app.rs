@@ -51,7 +51,8 @@ pub fn startup_line(
 ) -> String {
     let mut mode = config.mode_description();
     if cpus_awake {
-        mode.push_str(", CPUs held awake");
+        mode.push_str(", ");
+        mode.push_str(spark_protocol::startup::CPUS_HELD_AWAKE);
     }
     StartupLine {
         agents: agent,

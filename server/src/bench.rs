@@ -334,7 +334,7 @@ fn start_server() -> Result<(ServerProcess, SocketAddr), BenchError> {
     let startup = StartupLine::parse(&line)
         .ok_or_else(|| BenchError::Server(format!("unexpected startup line {line:?}")))?;
     server.monitor = Some(startup.monitors);
-    server.cpus_awake = startup.has_mode("CPUs held awake");
+    server.cpus_awake = startup.has_mode(spark_protocol::startup::CPUS_HELD_AWAKE);
     let addr = startup.agents;
     Ok((server, addr))
 }

@@ -6,7 +6,7 @@ use std::fs::OpenOptions;
 use std::io::Read as _;
 
 use spark_e2e::Server;
-use spark_protocol::startup::StartupLine;
+use spark_protocol::startup::{CPUS_HELD_AWAKE, StartupLine};
 
 const DEVICE: &str = "/dev/cpu_dma_latency";
 
@@ -24,7 +24,7 @@ fn train_holds_the_cpus_awake_when_allowed_and_says_so() {
     let held = |server: &Server| {
         StartupLine::parse(&server.startup_line)
             .expect("a startup line")
-            .has_mode("CPUs held awake")
+            .has_mode(CPUS_HELD_AWAKE)
     };
     let server = Server::start(&["--train"]);
     assert_eq!(

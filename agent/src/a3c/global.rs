@@ -115,18 +115,12 @@ impl Global {
     }
 
     /// Saves the weights, the optimiser state and the counters into `dir`
-    /// (`model.safetensors`, `optimizer.safetensors`, `checkpoint.json`), each written to a
-    /// temporary name first so a crash never leaves half a file.
+    /// (`model.safetensors`, `optimizer.safetensors`, `checkpoint.json`), each written
+    /// atomically.
     pub fn save(&self, dir: &Path) -> Result<(), CheckpointError> {
         std::fs::create_dir_all(dir).map_err(|e| CheckpointError::io(dir, e))?;
-        let weights = dir.join(WEIGHTS);
-        let tmp = dir.join("model.tmp.safetensors");
-        self.model.vs.save(&tmp)?;
-        std::fs::rename(&tmp, &weights).map_err(|e| CheckpointError::io(&weights, e))?;
-        let state = dir.join(OPTIMIZER);
-        let tmp = dir.join("optimizer.tmp.safetensors");
-        self.optimizer.save(&tmp)?;
-        std::fs::rename(&tmp, &state).map_err(|e| CheckpointError::io(&state, e))?;
+        write_atomically(dir, WEIGHTS, |tmp| Ok(self.model.vs.save(tmp)?))?;
+        write_atomically(dir, OPTIMIZER, |tmp| Ok(self.optimizer.save(tmp)?))?;
         let meta = Checkpoint {
             shape: self.model.shape(),
             config: self.config,
@@ -136,10 +130,9 @@ impl Global {
             path: dir.display().to_string(),
             reason: e.to_string(),
         })?;
-        let path = dir.join("checkpoint.json");
-        let tmp = dir.join("checkpoint.json.tmp");
-        std::fs::write(&tmp, json).map_err(|e| CheckpointError::io(&tmp, e))?;
-        std::fs::rename(&tmp, &path).map_err(|e| CheckpointError::io(&path, e))
+        write_atomically(dir, "checkpoint.json", |tmp| {
+            std::fs::write(tmp, &json).map_err(|e| CheckpointError::io(tmp, e))
+        })
     }
 
     /// Loads a checkpoint folder: weights, counters and the optimiser state (a checkpoint
@@ -172,6 +165,19 @@ impl Global {
 const WEIGHTS: &str = "model.safetensors";
 /// The optimiser state in a checkpoint folder.
 const OPTIMIZER: &str = "optimizer.safetensors";
+
+/// Writes `dir/name` through `write` on a temporary name (`tmp.NAME`, keeping the extension
+/// that tells tch the format) and renames it into place, so a crash never leaves half a file.
+fn write_atomically(
+    dir: &Path,
+    name: &str,
+    write: impl FnOnce(&Path) -> Result<(), CheckpointError>,
+) -> Result<(), CheckpointError> {
+    let tmp = dir.join(format!("tmp.{name}"));
+    write(&tmp)?;
+    let path = dir.join(name);
+    std::fs::rename(&tmp, &path).map_err(|e| CheckpointError::io(&path, e))
+}
 
 /// Reads `checkpoint.json` of a checkpoint folder.
 pub fn read_checkpoint(dir: &Path) -> Result<Checkpoint, CheckpointError> {

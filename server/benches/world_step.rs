@@ -18,17 +18,14 @@ fn setup(n: usize) -> (World, Vec<RobotId>, Vec<String>) {
         .iter()
         .filter_map(|j| j.effector.clone())
         .collect();
-    // SPARK_BENCH_ITERS / SPARK_BENCH_SUBSTEPS override the solver settings for experiments.
-    let env = |k: &str, d: usize| {
-        std::env::var(k)
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(d)
-    };
+    // SPARK_BENCH_SUBSTEPS overrides the steps per cycle for experiments.
     let defaults = WorldConfig::default();
+    let substeps = std::env::var("SPARK_BENCH_SUBSTEPS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(defaults.substeps);
     let mut world = World::new(WorldConfig {
-        solver_iterations: env("SPARK_BENCH_ITERS", defaults.solver_iterations),
-        substeps: env("SPARK_BENCH_SUBSTEPS", defaults.substeps),
+        substeps,
         ..defaults
     });
     let ids = (0..n)

@@ -1,4 +1,4 @@
-//! Spark-RS server: SimSpark's agent protocol over a rapier3d world.
+//! Spark-RS server: SimSpark's agent protocol over a world stepped with ODE's equations (spark-physics).
 //!
 //! The crate is split along the seam in `DESIGN.md`: [`world`] is the physics (no I/O).
 

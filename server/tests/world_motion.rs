@@ -54,6 +54,9 @@ fn one_cycle_head_command_shows_in_the_next_sense() {
     assert!((held - after).abs() < 0.3);
 }
 
+/// ODE's stops: the limit row only exists once a joint is at or past its stop, so a joint
+/// driven into it overshoots by up to one step's travel, and SimSpark's stop bounce 1 sends
+/// it back at the speed it came (then the motor drives it in again).
 #[test]
 fn velocities_are_clamped_and_stops_hold() {
     let (mut w, id) = world_with(0);
@@ -61,47 +64,56 @@ fn velocities_are_clamped_and_stops_hold() {
     w.step();
     let a1 = hj(&w.sense(id).percepts, "hj2").unwrap();
     // Max speed 6.1395 rad/s: at most 7.04 degrees per cycle.
-    assert!(a1 <= 7.1 && a1 > 5.0, "hj2 after one cycle {a1}");
-    let mut max: f64 = 0.0;
-    for _ in 0..50 {
+    assert!(a1 <= 7.04 && a1 > 6.9, "hj2 after one cycle {a1}");
+    let (mut lo, mut hi): (f64, f64) = (90.0, 0.0);
+    for i in 0..50 {
         w.step();
-        max = max.max(hj(&w.sense(id).percepts, "hj2").unwrap());
+        let a = hj(&w.sense(id).percepts, "hj2").unwrap();
+        if i > 10 {
+            lo = lo.min(a);
+            hi = hi.max(a);
+        }
     }
-    eprintln!("hj2 max {max:.3} (stop 45)");
-    let last = hj(&w.sense(id).percepts, "hj2").unwrap();
-    assert!(max <= 45.5, "hj2 passed its stop: {max}");
+    eprintln!("hj2 held at the stop within [{lo:.3}, {hi:.3}] (stop 45)");
     assert!(
-        (last - 45.0).abs() < 0.1,
-        "hj2 does not rest on its stop: {last}"
+        hi <= 45.0 + 7.04 && lo >= 45.0 - 7.04,
+        "hj2 left its stop: [{lo}, {hi}]"
     );
+    assert!(hi > 45.0, "the joint reaches its stop: {hi}");
+}
+
+/// Drives the head into its stop and returns the angle two steps after a reverse command
+/// given while the joint is past the stop.
+fn reverse_at_the_stop(guard: bool) -> f64 {
+    let mut w = World::new(WorldConfig {
+        range_guard: guard,
+        ..WorldConfig::default()
+    });
+    w.place_ball([0.0, 8.0, spark_server::world::BALL_RADIUS]);
+    let id = w.spawn_robot(&nao(0), 0.0, 0.0, 0.0).unwrap();
+    w.set_hinge_velocity(id, "he2", 6.0).unwrap();
+    for _ in 0..200 {
+        w.step();
+        if hj(&w.sense(id).percepts, "hj2").unwrap() >= 45.0 {
+            break;
+        }
+    }
+    assert!(hj(&w.sense(id).percepts, "hj2").unwrap() >= 45.0);
+    w.set_hinge_velocity(id, "he2", -6.0).unwrap();
+    w.step();
+    w.step();
+    hj(&w.sense(id).percepts, "hj2").unwrap()
 }
 
 #[test]
 fn range_guard_keeps_the_old_velocity_at_a_stop() {
-    let (mut w, id) = world_with(0);
-    w.set_hinge_velocity(id, "he2", 6.0).unwrap();
-    for _ in 0..30 {
-        w.step();
-    }
-    // At the stop: a new command is ignored (SimSpark 0.7.3), the joint keeps pushing.
-    w.set_hinge_velocity(id, "he2", -6.0).unwrap();
-    w.step();
-    let a = hj(&w.sense(id).percepts, "hj2").unwrap();
+    // At the stop a new command is ignored (SimSpark 0.7.3): the stop's bounce sends the joint
+    // back once, then the old command drives it in again.
+    let a = reverse_at_the_stop(true);
     assert!(a > 44.0, "guarded command moved the joint to {a}");
-
-    let mut w = World::new(WorldConfig {
-        range_guard: false,
-        ..WorldConfig::default()
-    });
-    let id = w.spawn_robot(&nao(0), 0.0, 0.0, 0.0).unwrap();
-    w.set_hinge_velocity(id, "he2", 6.0).unwrap();
-    for _ in 0..30 {
-        w.step();
-    }
-    w.set_hinge_velocity(id, "he2", -6.0).unwrap();
-    w.step();
-    let b = hj(&w.sense(id).percepts, "hj2").unwrap();
-    assert!(b < 44.0, "unguarded command ignored: {b}");
+    // Without the guard the reverse command takes over.
+    let b = reverse_at_the_stop(false);
+    assert!(b < 40.0, "unguarded command ignored: {b}");
 }
 
 #[test]
@@ -118,12 +130,16 @@ fn squat_placement_puts_the_soles_on_the_ground() {
         ];
         w.set_joint_angles(id, &squat, true).unwrap();
         let low = w.lowest_point(id).unwrap();
-        assert!(low.abs() < 0.001, "type {t}: lowest point at {low}");
+        // Seated in the ground's 1 mm surface layer, where the contact holds without pushing.
+        assert!(
+            (low + 0.001).abs() < 1e-6,
+            "type {t}: lowest point at {low}"
+        );
         let s = w.sense(id);
         assert!((hj(&s.percepts, "rlj4").unwrap() + 1.4f64.to_degrees()).abs() < 0.01);
         let z = w.torso_pose(id).translation.vector.z;
         w.place_standing(id, 1.0, 2.0, 90.0);
-        assert!(w.lowest_point(id).unwrap().abs() < 0.001);
+        assert!((w.lowest_point(id).unwrap() + 0.001).abs() < 1e-6);
         assert!((w.torso_pose(id).translation.vector.z - z).abs() < 1e-4);
         for _ in 0..50 {
             w.step();
@@ -145,7 +161,7 @@ fn a_full_pose_sets_the_torso_orientation_then_seats_the_robot() {
         .unwrap();
     let p = w.torso_pose(id);
     assert!(p.rotation.angle_to(&q) < 1e-4, "{:?}", p.rotation);
-    assert!(w.lowest_point(id).unwrap().abs() < 0.001);
+    assert!((w.lowest_point(id).unwrap() + 0.001).abs() < 1e-6);
     let thigh = w.body_pose(id, "rthigh").unwrap().rotation * -Vector3::z();
     assert!(thigh.z < -0.99, "thigh axis {thigh:?}");
     // Without an orientation the torso keeps the one it has.

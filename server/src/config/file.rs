@@ -30,9 +30,8 @@ pub(super) struct FileConfig {
     pub(super) record: Option<PathBuf>,
     pub(super) record_step: Option<f64>,
     pub(super) substeps: Option<usize>,
-    pub(super) solver_iterations: Option<usize>,
-    pub(super) pgs_iterations: Option<usize>,
-    pub(super) articulation: Option<crate::world::Articulation>,
+    pub(super) spawn: Option<crate::world::Spawn>,
+    pub(super) auto_disable: Option<bool>,
     pub(super) rules: Option<RuleSettings>,
     pub(super) hold_cpus_awake: Option<bool>,
 }

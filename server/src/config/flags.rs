@@ -114,19 +114,17 @@ pub struct Flags {
     /// Simulated seconds between log lines [default: 0.2].
     #[arg(long, value_name = "SECONDS")]
     pub record_step: Option<f64>,
-    /// Physics steps per 0.02 s cycle [default: 1].
+    /// Physics steps per 0.02 s cycle, each of 0.02 s / N [default: 1, as SimSpark].
     #[arg(long, value_name = "N")]
     pub substeps: Option<usize>,
-    /// rapier solver iterations per physics step [default: 1].
-    #[arg(long, value_name = "N")]
-    pub solver_iterations: Option<usize>,
-    /// PGS iterations inside each solver iteration [default: 12].
-    #[arg(long, value_name = "N")]
-    pub pgs_iterations: Option<usize>,
-    /// `limbs`: torso, legs and arms as five multibodies, the limbs welded to the torso;
-    /// `whole`: one multibody per robot (1.6 times the cost) [default: limbs].
-    #[arg(long, value_name = "limbs|whole")]
-    pub articulation: Option<crate::world::Articulation>,
+    /// `standing`: robots appear standing and init/beam put the soles on the ground;
+    /// `simspark`: built in the air at (0, -1, 1.5), init/beam put the torso at 0.4 m
+    /// [default: standing].
+    #[arg(long, value_name = "standing|simspark")]
+    pub spawn: Option<crate::world::Spawn>,
+    /// ODE's auto-disable of bodies at rest, `on` (SimSpark's setting) or `off` [default: on].
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    pub auto_disable: Option<bool>,
     /// Length of a half in simulated seconds [default: 300]; more rules in the config file's
     /// `[rules]` table.
     #[arg(long, value_name = "SECONDS")]
@@ -183,7 +181,7 @@ impl Flags {
         }
         layer!(file; bind, agent_port, monitor_port, sync, real_time, simspark_lag, send_queue,
             max_frame_len, ground_truth, net_threads, vision_noise, seed, trainer, record_step,
-            hold_cpus_awake, substeps, solver_iterations, pgs_iterations, articulation);
+            hold_cpus_awake, substeps, spawn, auto_disable);
         if let Some(v) = file.sync_timeout {
             c.sync_timeout = timeout(v)?;
         }
@@ -198,8 +196,7 @@ impl Flags {
             c.train_preset();
         }
         layer!(self; bind, agent_port, monitor_port, send_queue, max_frame_len, net_threads,
-            vision_noise, seed, record_step, substeps, solver_iterations, pgs_iterations,
-            articulation);
+            vision_noise, seed, record_step, substeps, spawn, auto_disable);
         if let Some(v) = self.sync_timeout {
             c.sync_timeout = timeout(v)?;
         }
@@ -228,21 +225,9 @@ impl Flags {
                 *setting = false;
             }
         }
-        if !(1..=64).contains(&c.pgs_iterations) {
-            return Err(ConfigError::Invalid {
-                name: "pgs-iterations",
-                why: "must be 1 to 64",
-            });
-        }
         if !(1..=64).contains(&c.substeps) {
             return Err(ConfigError::Invalid {
                 name: "substeps",
-                why: "must be 1 to 64",
-            });
-        }
-        if !(1..=64).contains(&c.solver_iterations) {
-            return Err(ConfigError::Invalid {
-                name: "solver-iterations",
                 why: "must be 1 to 64",
             });
         }

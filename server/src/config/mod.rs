@@ -54,14 +54,10 @@ pub struct Config {
     pub record_step: f64,
     /// Physics steps per 0.02 s cycle ([`crate::world::WorldConfig::substeps`]).
     pub substeps: usize,
-    /// rapier solver iterations per physics step
-    /// ([`crate::world::WorldConfig::solver_iterations`]).
-    pub solver_iterations: usize,
-    /// PGS iterations inside each solver iteration
-    /// ([`crate::world::WorldConfig::pgs_iterations`]).
-    pub pgs_iterations: usize,
-    /// How robots are split into multibodies ([`crate::world::Articulation`]).
-    pub articulation: crate::world::Articulation,
+    /// Where robots appear and where init and beam put them ([`crate::world::Spawn`]).
+    pub spawn: crate::world::Spawn,
+    /// ODE's auto-disable of bodies at rest ([`crate::world::WorldConfig::auto_disable`]).
+    pub auto_disable: bool,
     /// The referee's parameters (SimSpark's `naosoccersim.rb` values unless the file's
     /// `[rules]` table or a rule flag changes them).
     pub rules: crate::game::Rules,
@@ -91,9 +87,8 @@ impl Default for Config {
             record: None,
             record_step: crate::record::DEFAULT_STEP,
             substeps: crate::world::WorldConfig::default().substeps,
-            solver_iterations: crate::world::WorldConfig::default().solver_iterations,
-            pgs_iterations: crate::world::WorldConfig::default().pgs_iterations,
-            articulation: crate::world::WorldConfig::default().articulation,
+            spawn: crate::world::WorldConfig::default().spawn,
+            auto_disable: crate::world::WorldConfig::default().auto_disable,
             rules: crate::game::Rules::default(),
             hold_cpus_awake: false,
         }
@@ -105,9 +100,10 @@ impl Config {
     pub fn world_config(&self) -> crate::world::WorldConfig {
         crate::world::WorldConfig {
             substeps: self.substeps,
-            solver_iterations: self.solver_iterations,
-            pgs_iterations: self.pgs_iterations,
-            articulation: self.articulation,
+            spawn: self.spawn,
+            auto_disable: self.auto_disable,
+            // SimSpark's timing samples the accelerometer before the step.
+            acc_lag: self.simspark_lag,
             ..crate::world::WorldConfig::default()
         }
     }

@@ -196,37 +196,21 @@ fn rules_from_the_file_under_the_rule_flags() {
 }
 
 #[test]
-fn articulation_and_pgs_iterations() {
-    use crate::world::Articulation;
+fn spawn_and_auto_disable() {
+    use crate::world::Spawn;
     let c = parse(&[]);
-    assert_eq!(
-        (c.articulation, c.pgs_iterations),
-        (Articulation::Limbs, 12)
-    );
-    let c = parse(&["--articulation", "whole", "--pgs-iterations", "2"]);
-    assert_eq!((c.articulation, c.pgs_iterations), (Articulation::Whole, 2));
+    assert_eq!((c.spawn, c.auto_disable), (Spawn::Standing, true));
+    let c = parse(&["--spawn", "simspark", "--auto-disable", "off"]);
+    assert_eq!((c.spawn, c.auto_disable), (Spawn::Simspark, false));
     let w = c.world_config();
-    assert_eq!((w.articulation, w.pgs_iterations), (Articulation::Whole, 2));
-    assert!(Cli::try_parse_from(["spark-server", "--articulation", "legs"]).is_err());
-    let cli = Cli::try_parse_from(["spark-server", "--pgs-iterations", "0"]).unwrap();
-    assert!(matches!(
-        cli.flags.resolve(),
-        Err(ConfigError::Invalid {
-            name: "pgs-iterations",
-            ..
-        })
-    ));
-}
-
-#[test]
-fn articulation_from_the_file() {
-    let path = scratch_file("artic");
+    assert_eq!((w.spawn, w.auto_disable), (Spawn::Simspark, false));
+    assert!(Cli::try_parse_from(["spark-server", "--spawn", "air"]).is_err());
+    let path = scratch_file("spawn");
     let p = path.to_str().unwrap();
-    std::fs::write(&path, "articulation = \"whole\"\npgs-iterations = 4\n").unwrap();
+    std::fs::write(&path, "spawn = \"simspark\"\nauto-disable = false\n").unwrap();
     let c = parse(&["--config", p]);
-    assert_eq!(c.articulation, crate::world::Articulation::Whole);
-    assert_eq!(c.pgs_iterations, 4);
-    std::fs::write(&path, "articulation = \"legs\"\n").unwrap();
+    assert_eq!((c.spawn, c.auto_disable), (Spawn::Simspark, false));
+    std::fs::write(&path, "spawn = \"air\"\n").unwrap();
     let cli = Cli::try_parse_from(["spark-server", "--config", p]).unwrap();
     assert!(matches!(cli.flags.resolve(), Err(ConfigError::Toml { .. })));
     remove_scratch(&path);
@@ -243,8 +227,8 @@ fn every_file_key_and_flag_reaches_the_config() {
          real-time = false\nsimspark-lag = true\nsync-timeout = 3.5\nsend-queue = 7\n\
          max-frame-len = 9999\nground-truth = true\nnet-threads = 3\nvision-noise = false\n\
          seed = 77\nmonitor-bind = \"127.0.0.3\"\ntrainer = false\nrecord = \"g.log\"\n\
-         record-step = 0.4\nsubsteps = 2\nsolver-iterations = 3\npgs-iterations = 5\n\
-         articulation = \"whole\"\nhold-cpus-awake = true\n",
+         record-step = 0.4\nsubsteps = 2\nspawn = \"simspark\"\nauto-disable = false\n\
+         hold-cpus-awake = true\n",
     )
     .unwrap();
     let from_file = parse(&["--config", path.to_str().unwrap()]);
@@ -280,12 +264,10 @@ fn every_file_key_and_flag_reaches_the_config() {
         "0.4",
         "--substeps",
         "2",
-        "--solver-iterations",
-        "3",
-        "--pgs-iterations",
-        "5",
-        "--articulation",
-        "whole",
+        "--spawn",
+        "simspark",
+        "--auto-disable",
+        "off",
         "--hold-cpus-awake",
     ]);
     assert_eq!(from_file, from_flags);
@@ -309,9 +291,8 @@ fn every_file_key_and_flag_reaches_the_config() {
         from_file.record != d.record,
         from_file.record_step != d.record_step,
         from_file.substeps != d.substeps,
-        from_file.solver_iterations != d.solver_iterations,
-        from_file.pgs_iterations != d.pgs_iterations,
-        from_file.articulation != d.articulation,
+        from_file.spawn != d.spawn,
+        from_file.auto_disable != d.auto_disable,
         from_file.hold_cpus_awake != d.hold_cpus_awake,
     ];
     let unchanged: Vec<usize> = (0..differs.len()).filter(|&i| !differs[i]).collect();

@@ -1,34 +1,26 @@
 //! The world's soccer queries: the ball, goal sensors, who touches the ball, which robots touch
 //! each other, and robot footprints for the referee.
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
-use rapier3d::prelude::*;
+use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 use spark_protocol::agent::Side;
 
-use super::convert::rot_from_r;
 use super::{RobotId, World, finite};
 
 impl World {
     /// The ball centre, world frame.
     pub fn ball_position(&self) -> Point3<f64> {
-        self.field.ball_position(&self.phys)
+        self.field.ball_position(&self.dynamics)
     }
 
     /// The ball's pose (centre and spin orientation), for monitors.
     pub fn ball_pose(&self) -> Isometry3<f64> {
-        let p = self.ball_position();
-        let rot = self
-            .phys
-            .bodies
-            .get(self.field.ball)
-            .map(|b| rot_from_r(*b.rotation()))
-            .unwrap_or_else(UnitQuaternion::identity);
-        Isometry3::from_parts(Translation3::from(p.coords), rot)
+        let b = self.dynamics.body(self.field.ball).pose();
+        Isometry3::from_parts(Translation3::from(b.translation.vector), b.rotation)
     }
 
     /// The ball's linear velocity, world frame, m/s.
     pub fn ball_velocity(&self) -> Vector3<f64> {
-        self.field.ball_velocity(&self.phys)
+        self.dynamics.body(self.field.ball).lin_vel
     }
 
     /// Trainer `(ball (pos ..) (vel ..))`: teleports the ball (velocity kept) and/or sets its
@@ -40,7 +32,7 @@ impl World {
             return;
         }
         self.field.set_ball(
-            &mut self.phys,
+            &mut self.dynamics,
             pos.map(Vector3::from),
             vel.map(Vector3::from),
         );
@@ -54,11 +46,9 @@ impl World {
     /// Whose goal's sensor volume (§5.2) the ball touches after the last step: `Left` is the
     /// goal at x = −15 that the left team defends.
     pub fn goal_touched(&self) -> Option<Side> {
-        self.field.goal_touched(&self.phys).map(
-            |sign| {
-                if sign < 0.0 { Side::Left } else { Side::Right }
-            },
-        )
+        self.field
+            .goal_touched(&self.dynamics)
+            .map(|sign| if sign < 0.0 { Side::Left } else { Side::Right })
     }
 
     /// Robots in contact with the ball at any substep of the last step, in id order.
@@ -75,73 +65,7 @@ impl World {
     /// `[min_x, min_y, max_x, max_y]`.
     pub fn robot_footprint(&self, id: RobotId) -> Option<[f64; 4]> {
         let robot = self.robots.get(&id)?;
-        let mut r = [
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-        ];
-        for &h in &robot.colliders {
-            let Some(c) = self.phys.colliders.get(h) else {
-                continue;
-            };
-            let aabb = c.compute_aabb();
-            r[0] = r[0].min(aabb.mins.x as f64);
-            r[1] = r[1].min(aabb.mins.y as f64);
-            r[2] = r[2].max(aabb.maxs.x as f64);
-            r[3] = r[3].max(aabb.maxs.y as f64);
-        }
-        r[0].is_finite().then_some(r)
-    }
-
-    /// The robot owning a collider (robot colliders carry id + 1 as user data, see
-    /// [`World::spawn_robot`]).
-    fn owner(&self, h: ColliderHandle) -> Option<RobotId> {
-        let tag = self.phys.colliders.get(h)?.user_data;
-        let id = RobotId(u32::try_from(tag.checked_sub(1)?).ok()?);
-        self.robots.contains_key(&id).then_some(id)
-    }
-
-    /// Adds the robots touching the ball after one substep.
-    pub(super) fn collect_ball_touches(&mut self) {
-        let touching: Vec<ColliderHandle> = self.field.ball_contacts(&self.phys).collect();
-        for h in touching {
-            if let Some(id) = self.owner(h)
-                && let Err(at) = self.ball_touchers.binary_search(&id)
-            {
-                self.ball_touchers.insert(at, id);
-            }
-        }
-    }
-
-    /// Finds the pairs of robots in contact after the step.
-    pub(super) fn collect_robot_contacts(&mut self) {
-        self.robot_contacts.clear();
-        if self.robots.len() < 2 {
-            return;
-        }
-        let mut pairs = Vec::new();
-        for (&id, robot) in &self.robots {
-            for &h in &robot.colliders {
-                for pair in self.phys.contact_pairs_with(h) {
-                    if !pair.has_any_active_contact() {
-                        continue;
-                    }
-                    let other = if pair.collider1 == h {
-                        pair.collider2
-                    } else {
-                        pair.collider1
-                    };
-                    if let Some(o) = self.owner(other)
-                        && o > id
-                    {
-                        pairs.push((id, o));
-                    }
-                }
-            }
-        }
-        pairs.sort();
-        pairs.dedup();
-        self.robot_contacts = pairs;
+        let (lo, hi) = robot.aabb(&self.dynamics);
+        lo.x.is_finite().then_some([lo.x, lo.y, hi.x, hi.y])
     }
 }

@@ -1,28 +1,174 @@
-//! Model → multibodies: rapier multibodies rooted at the torso, built generically from a
-//! spark-rsg [`PhysicsView`] (any Nao type, or any other tree of hinge, universal and fixed
-//! joints).
-//!
-//! With [`super::Articulation::Limbs`] each limb is a multibody of its own ([`super::limbs`]).
+//! Model → bodies and joints, as SimSpark builds a robot in ODE: one body per model body at its
+//! model pose (the Nao's torso at (0, −1, 1.5)), joints set up in that pose so every angle
+//! starts at 0, and every number passed through `float` on its way into ODE as SimSpark's
+//! scene graph does (masses, sizes, anchors, stops, motor parameters).
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use rapier3d::prelude::*;
 use smol_str::SmolStr;
 use spark_rsg::PhysicsView;
-use spark_rsg::robot::{JointKind, SensorKind, Shape};
+use spark_rsg::robot::{JointAxis, JointKind, SensorKind, Shape};
 
 use super::WorldError;
-use super::contact;
-use super::convert::{pose_from_r, pose_to_r, vec_to_r};
-use super::limbs::{self, Tree};
-use super::robot::{Dof, Frp, JointInfo, Kind, Link, Robot, SenseItem};
+use super::robot::{Accel, Dof, Frp, JointInfo, Kind, Link, Robot, RobotCollider, SenseItem};
+use spark_physics::collide::Geom;
+use spark_physics::{Body, Dynamics, Joint, LimitMotor, MassProps, Surface};
 
-/// Builds the robot with its torso at the origin in the model's orientation. The caller places it.
+/// A number as SimSpark's float-typed scene graph hands it to ODE.
+pub(crate) fn f32r(v: f64) -> f64 {
+    f64::from(v as f32)
+}
+
+fn v32(v: &Vector3<f64>) -> Vector3<f64> {
+    v.map(f32r)
+}
+
+/// A pose with its translation and rotation rounded through `float` (SimSpark's placements
+/// and build go through salt's float matrices).
+pub(crate) fn pose32(p: &Isometry3<f64>) -> Isometry3<f64> {
+    let q = p.rotation.quaternion();
+    let q = nalgebra::Quaternion::new(f32r(q.w), f32r(q.i), f32r(q.j), f32r(q.k));
+    Isometry3::from_parts(
+        Translation3::from(v32(&p.translation.vector)),
+        UnitQuaternion::from_quaternion(q),
+    )
+}
+
+/// Principal inertia of a uniform solid (ODE's `dMassSet*Total`), about its centre.
+pub(crate) fn inertia(m: f64, shape: &Shape) -> Option<Vector3<f64>> {
+    let i = match *shape {
+        Shape::Box { size } => Vector3::new(
+            m / 12.0 * (size.y * size.y + size.z * size.z),
+            m / 12.0 * (size.x * size.x + size.z * size.z),
+            m / 12.0 * (size.x * size.x + size.y * size.y),
+        ),
+        Shape::Sphere { radius: r } => Vector3::repeat(0.4 * m * r * r),
+        Shape::Capsule {
+            radius: r,
+            length: l,
+        } => {
+            // dMassSetCapsule at density 1, then scaled to the total mass.
+            let m1 = std::f64::consts::PI * r * r * l;
+            let m2 = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+            let ia = m1 * (0.25 * r * r + l * l / 12.0)
+                + m2 * (0.4 * r * r + 0.375 * r * l + 0.25 * l * l);
+            let ib = (m1 * 0.5 + m2 * 0.4) * r * r;
+            let scale = m / (m1 + m2);
+            Vector3::new(ia * scale, ia * scale, ib * scale)
+        }
+        Shape::Cylinder {
+            radius: r,
+            length: l,
+        } => {
+            let ixy = m * (3.0 * r * r + l * l) / 12.0;
+            Vector3::new(ixy, ixy, 0.5 * m * r * r)
+        }
+        Shape::Plane { .. } => return None,
+    };
+    (i.iter().all(|v| v.is_finite() && *v > 0.0)).then_some(i)
+}
+
+/// A shape with float-rounded dimensions.
+fn shape32(s: &Shape) -> Shape {
+    match *s {
+        Shape::Box { size } => Shape::Box { size: v32(&size) },
+        Shape::Sphere { radius } => Shape::Sphere {
+            radius: f32r(radius),
+        },
+        Shape::Capsule { radius, length } => Shape::Capsule {
+            radius: f32r(radius),
+            length: f32r(length),
+        },
+        Shape::Cylinder { radius, length } => Shape::Cylinder {
+            radius: f32r(radius),
+            length: f32r(length),
+        },
+        p @ Shape::Plane { .. } => p,
+    }
+}
+
+/// The collision geometry of a model shape (cylinders collide as capsules; planes are not
+/// robot geometry).
+pub(crate) fn geom(s: &Shape) -> Option<Geom> {
+    Some(match shape32(s) {
+        Shape::Box { size } => Geom::Box(size),
+        Shape::Sphere { radius } => Geom::Sphere(radius),
+        Shape::Capsule { radius, length } | Shape::Cylinder { radius, length } => {
+            Geom::Capsule(radius, length)
+        }
+        Shape::Plane { .. } => return None,
+    })
+}
+
+/// A collider's surface: SimSpark's default handler (bounce 0.8 from 2 m/s, μ = ∞, slip value
+/// 5e-3 with its mode off) changed by the model's handler calls, every value through `float`.
+pub(crate) fn surface(s: Option<&spark_rsg::robot::Surface>) -> Surface {
+    let mut bounce_mode = true;
+    let mut bounce = 0.8f32;
+    let mut bounce_vel = 2.0f32;
+    let (mut erp_mode, mut erp) = (false, 0.0f32);
+    let (mut cfm_mode, mut cfm) = (false, 0.0f32);
+    let (mut slip_mode, mut slip) = (false, 5e-3f32);
+    if let Some(s) = s {
+        bounce_mode = s.bounce_mode.unwrap_or(bounce_mode);
+        bounce = s.bounce.map_or(bounce, |v| (v as f32).max(0.0));
+        bounce_vel = s.min_bounce_vel.map_or(bounce_vel, |v| (v as f32).max(0.0));
+        erp_mode = s.soft_erp_mode.unwrap_or(erp_mode);
+        erp = s.soft_erp.map_or(erp, |v| (v as f32).clamp(0.0, 1.0));
+        cfm_mode = s.soft_cfm_mode.unwrap_or(cfm_mode);
+        cfm = s.soft_cfm.map_or(cfm, |v| (v as f32).max(0.0));
+        slip_mode = s.slip_mode.unwrap_or(slip_mode);
+        slip = s.slip.map_or(slip, |v| v as f32);
+    }
+    Surface {
+        mu: f64::INFINITY,
+        soft_erp: erp_mode.then_some(f64::from(erp)),
+        soft_cfm: cfm_mode.then_some(f64::from(cfm)),
+        slip: slip_mode.then_some(f64::from(slip)),
+        bounce: bounce_mode.then_some((f64::from(bounce), f64::from(bounce_vel))),
+    }
+}
+
+/// Limit and motor of one joint axis from the model (SimSpark's hinge parameters; ODE's
+/// defaults from the world ERP/CFM where the model sets nothing).
+fn limot(ax: &JointAxis, erp: f64, cfm: f64, fmax_override: Option<f64>) -> LimitMotor {
+    let mut l = LimitMotor::new(erp, cfm);
+    let deg = |d: f64| f32r(d * (std::f64::consts::PI / 180.0));
+    if let Some(v) = ax.low_stop_deg {
+        l.lo_stop = deg(v);
+    }
+    if let Some(v) = ax.high_stop_deg {
+        l.hi_stop = deg(v);
+    }
+    if let Some(v) = fmax_override.or(ax.max_motor_force).map(f32r)
+        && v >= 0.0
+    {
+        l.fmax = v;
+    }
+    if let Some(v) = ax.cfm {
+        l.normal_cfm = f32r(v);
+    }
+    if let Some(v) = ax.stop_cfm {
+        l.stop_cfm = f32r(v);
+    }
+    if let Some(v) = ax.stop_erp {
+        l.stop_erp = f32r(v);
+    }
+    if let Some(v) = ax.fudge_factor.map(f32r)
+        && (0.0..=1.0).contains(&v)
+    {
+        l.fudge = v;
+    }
+    if let Some(v) = ax.bounce {
+        l.bounce = f32r(v);
+    }
+    l
+}
+
+/// Builds the robot at its model pose. The caller places it.
 pub(crate) fn build_robot(
-    phys: &mut PhysicsWorld,
+    d: &mut Dynamics,
     model: &PhysicsView,
-    group_bit: u32,
-    friction: f64,
-    split_limbs: bool,
+    fmax_override: Option<f64>,
 ) -> Result<Robot, WorldError> {
     let bad = |m: String| Err(WorldError::InvalidModel(m));
     if model.bodies.is_empty() {
@@ -51,98 +197,164 @@ pub(crate) fn build_robot(
     let &[root] = roots.as_slice() else {
         return bad(format!("{} root bodies (need one)", roots.len()));
     };
-    let root_pose0 = model.bodies[root].pose;
-    // Bring the model's torso to the origin, keeping the model's orientation.
-    let to_origin = Isometry3::from_parts(
-        Translation3::from(-root_pose0.translation.vector),
-        UnitQuaternion::identity(),
-    );
-    let groups = contact::robot_groups(group_bit);
-
-    let mut links = Vec::with_capacity(model.bodies.len());
+    // Breadth-first from the root: parents before children.
+    let mut order = vec![root];
+    let mut qi = 0;
+    while qi < order.len() {
+        let b = order[qi];
+        qi += 1;
+        for joint in &model.joints {
+            if joint.parent == Some(b)
+                && let Some(c) = joint.child
+            {
+                order.push(c);
+            }
+        }
+    }
+    if order.len() != model.bodies.len() {
+        return bad("the joints do not connect every body to the torso".into());
+    }
+    // Validate every body before touching the dynamics.
+    let mut specs = Vec::with_capacity(model.bodies.len());
     for b in &model.bodies {
         let (Some(mass), Some(shape)) = (b.mass, b.shape) else {
             return bad(format!("body {} has no mass or shape", b.name));
         };
+        let mass = f32r(mass);
         if !(mass.is_finite() && mass > 0.0) {
             return bad(format!("body {} has mass {mass}", b.name));
         }
-        let inertia = inertia(mass, &shape)
+        let inertia = inertia(mass, &shape32(&shape))
             .ok_or_else(|| WorldError::InvalidModel(format!("body {}: bad shape", b.name)))?;
-        let handle = insert_body(phys, &(to_origin * b.pose), mass, inertia);
+        specs.push(MassProps::diagonal(mass, inertia));
+    }
+    let mut links: Vec<Link> = Vec::with_capacity(model.bodies.len());
+    let mut body_of = vec![usize::MAX; model.bodies.len()];
+    // Bodies in tree order (the torso first), links in model order.
+    for &b in &order {
+        let pose = pose32(&model.bodies[b].pose);
+        let body = Body::new(&pose, specs[b]).ok_or_else(|| {
+            WorldError::InvalidModel(format!("body {}: bad mass", model.bodies[b].name))
+        })?;
+        body_of[b] = d.add_body(body);
+    }
+    for (i, b) in model.bodies.iter().enumerate() {
         let drag = b.drag.unwrap_or_default();
         links.push(Link {
             name: b.name.clone(),
-            handle,
-            drag: (drag.linear.unwrap_or(0.0), drag.angular.unwrap_or(0.0)),
+            body: body_of[i],
+            drag: (
+                f32r(drag.linear.unwrap_or(0.0)),
+                f32r(drag.angular.unwrap_or(0.0)),
+            ),
         });
     }
 
+    // Joints, parents first.
+    let (erp, cfm) = (d.params.erp, d.params.cfm);
+    let mut joints: Vec<JointInfo> = Vec::new();
+    let mut dofs: Vec<Dof> = Vec::new();
+    let mut tree: Vec<(usize, Option<usize>)> = vec![(root, None)];
+    let mut joint_of_model = vec![usize::MAX; model.joints.len()];
+    for &b in &order[1..] {
+        let j = parent_joint[b].expect("non-root bodies have a parent joint");
+        let joint = &model.joints[j];
+        let name = joint.perceptor.clone().unwrap_or_else(|| format!("#{j}"));
+        let (child, parent) = (b, joint.parent.unwrap_or(root));
+        let child_pose = d.body(body_of[child]).pose();
+        let parent_pose = d.body(body_of[parent]).pose();
+        let anchor = v32(&joint
+            .anchor
+            .map(|a| a.coords)
+            .unwrap_or(child_pose.translation.vector));
+        let axis_of = |k: usize| -> Result<(Vector3<f64>, &JointAxis), WorldError> {
+            let ax = joint.axes.get(k).ok_or_else(|| {
+                WorldError::InvalidModel(format!("joint {name}: axis {k} missing"))
+            })?;
+            let dir = v32(&ax.direction.unwrap_or_else(Vector3::x));
+            let n = dir.norm();
+            if !(n.is_finite() && n > 1e-9) {
+                return Err(WorldError::InvalidModel(format!("joint {name}: zero axis")));
+            }
+            Ok((dir / n, ax))
+        };
+        let bodies = d.bodies();
+        let (c, p) = (body_of[child], Some(body_of[parent]));
+        let (dj, kind, axes, ndof) = match joint.kind {
+            JointKind::Hinge => {
+                let (axis, ax) = axis_of(0)?;
+                let l = limot(ax, erp, cfm, fmax_override);
+                let dj = Joint::hinge(bodies, c, p, &anchor, &axis, l);
+                dofs.push(dof(ax, 0));
+                (dj, Kind::Hinge, [axis, Vector3::zeros()], 1)
+            }
+            JointKind::Universal => {
+                let (a1, ax1) = axis_of(0)?;
+                let (a2, ax2) = axis_of(1)?;
+                let l = [
+                    limot(ax1, erp, cfm, fmax_override),
+                    limot(ax2, erp, cfm, fmax_override),
+                ];
+                let dj = Joint::universal(bodies, c, p, &anchor, [&a1, &a2], l);
+                dofs.push(dof(ax1, 0));
+                dofs.push(dof(ax2, 1));
+                (dj, Kind::Universal, [a1, a2], 2)
+            }
+            JointKind::Fixed => (
+                Joint::fixed(bodies, c, p),
+                Kind::Fixed,
+                [Vector3::zeros(); 2],
+                0,
+            ),
+            ref k => {
+                return Err(WorldError::InvalidModel(format!(
+                    "joint {name}: {} joints are not supported",
+                    k.as_str()
+                )));
+            }
+        };
+        let ji = d.add_joint(dj);
+        let first_dof = dofs.len() - ndof;
+        for (k, dof) in dofs[first_dof..].iter_mut().enumerate() {
+            dof.joint = ji;
+            dof.axis = k;
+        }
+        let inv = parent_pose.inverse();
+        joint_of_model[j] = joints.len();
+        tree.push((child, Some(joints.len())));
+        joints.push(JointInfo {
+            kind,
+            perceptor: joint.perceptor.as_deref().map(SmolStr::new),
+            effector: joint.effector.clone(),
+            effector_key: joint.effector.as_deref().map_or(0, super::motor::name_key),
+            dofs: (first_dof..dofs.len()).collect(),
+            parent,
+            anchor: parent_pose.inverse_transform_point(&anchor.into()).coords,
+            axes: [inv.rotation * axes[0], inv.rotation * axes[1]],
+            rest: inv * child_pose,
+        });
+    }
+    // Colliders.
     let mut colliders = Vec::new();
-    let mut collider_link = Vec::new();
-    let mut sc_boxes = Vec::new();
     for c in &model.colliders {
         let (Some(b), Some(shape)) = (c.body, c.shape) else {
             tracing::debug!(collider = ?c.name, "collider without body or shape skipped");
             continue;
         };
-        let Some(shared) = contact::shape(&shape) else {
+        let Some(g) = geom(&shape) else {
             continue;
         };
-        let local = model.bodies[b].pose.inverse() * c.pose * contact::shape_frame(&shape);
-        let builder = contact::robot_collider(shared, pose_to_r(&local), groups, friction);
-        let h = phys
-            .colliders
-            .insert_with_parent(builder, links[b].handle, &mut phys.bodies);
-        colliders.push(h);
-        collider_link.push((h, b));
-        if matches!(shape, Shape::Box { .. }) {
-            sc_boxes.push(super::selfcol::ScBox {
-                handle: h,
-                name: c.name.clone(),
-                not_collide_with: c.not_collide_with.clone(),
-                freeze: c.freeze_effectors.clone(),
-            });
-        }
-    }
-
-    // Joints, inserted from the root outwards so every child joins its parent's multibody.
-    let mut dofs = Vec::new();
-    let mut trees = vec![Tree { root, weld: None }];
-    let mut joints: Vec<Option<JointInfo>> = (0..model.joints.len()).map(|_| None).collect();
-    let mut queue = vec![root];
-    let mut qi = 0;
-    while qi < queue.len() {
-        let body = queue[qi];
-        qi += 1;
-        for (j, joint) in model.joints.iter().enumerate() {
-            if joint.parent != Some(body) {
-                continue;
-            }
-            let cut = split_limbs
-                && body == root
-                && joint.kind == JointKind::Hinge
-                && limbs::subtree_dofs(model, j) >= limbs::LIMB_MIN_DOFS;
-            let tree = cut.then_some(&mut trees);
-            let info = add_joint(phys, model, j, &to_origin, &mut links, &mut dofs, tree)?;
-            joints[j] = Some(info);
-            queue.push(joint.child.unwrap_or(0));
-        }
-    }
-    if queue.len() != model.bodies.len() {
-        return bad("the joints do not connect every body to the torso".into());
-    }
-    let joints: Vec<JointInfo> = joints.into_iter().flatten().collect();
-    for tree in &trees {
-        if let Some(link) = phys
-            .multibody_joints
-            .rigid_body_link(links[tree.root].handle)
-            .copied()
-            && let Some(mb) = phys.multibody_joints.get_multibody_mut(link.multibody)
-        {
-            // rapier damps a free root by default; SimSpark has only the explicit drag.
-            mb.damping_mut().fill(0.0);
-        }
+        let local = model.bodies[b].pose.inverse() * c.pose;
+        colliders.push(RobotCollider {
+            link: b,
+            geom: g,
+            local: pose32(&local),
+            surface: surface(c.surfaces.first()),
+            frp: None,
+            name: c.name.clone(),
+            not_collide_with: c.not_collide_with.clone(),
+            freeze: c.freeze_effectors.clone(),
+        });
     }
 
     // Perceptors in scene (pre-)order: node ids grow in file order with imports inline.
@@ -151,8 +363,9 @@ pub(crate) fn build_robot(
     for (j, joint) in model.joints.iter().enumerate() {
         if joint.perceptor.is_some()
             && matches!(joint.kind, JointKind::Hinge | JointKind::Universal)
+            && joint_of_model[j] != usize::MAX
         {
-            ordered.push((joint.node, SenseItem::Joint(j)));
+            ordered.push((joint.node, SenseItem::Joint(joint_of_model[j])));
         }
     }
     for s in &model.sensors {
@@ -167,18 +380,13 @@ pub(crate) fn build_robot(
             (SensorKind::Gyro, Some(b)) => SenseItem::Gyro { name, link: b },
             (SensorKind::Accelerometer, Some(b)) => SenseItem::Acc { name, link: b },
             (SensorKind::ForceResistance, Some(b)) => {
-                let cs = collider_link
-                    .iter()
-                    .filter(|(_, l)| *l == b)
-                    .map(|(h, _)| *h)
-                    .collect();
+                for c in colliders.iter_mut().filter(|c| c.link == b) {
+                    c.frp = Some(frps.len());
+                }
                 frps.push(Frp {
                     name,
                     link: b,
-                    colliders: cs,
-                    f_sum: Vector3::zeros(),
-                    p_sum: Vector3::zeros(),
-                    w_sum: 0.0,
+                    touches: Vec::new(),
                     point: [0.0; 3],
                     force: [0.0; 3],
                     present: false,
@@ -190,7 +398,6 @@ pub(crate) fn build_robot(
         };
         ordered.push((s.node, item));
     }
-    // Every model joint was added (the tree check above), so `joints` keeps model indices.
     ordered.sort_by_key(|(n, _)| *n);
     let acc_link = ordered
         .iter()
@@ -202,230 +409,40 @@ pub(crate) fn build_robot(
     let items = ordered.into_iter().map(|(_, it)| it).collect();
 
     Ok(Robot {
-        group_bit,
         root,
+        root_rot0: model.bodies[root].pose.rotation,
         links,
         colliders,
         dofs,
         joints,
         items,
         frps,
-        sc_boxes,
-        root_rot0: root_pose0.rotation,
-        acc_link,
-        prev_linvel: Vector3::zeros(),
-        acc: [0.0, 0.0, -super::GRAVITY_Z],
-        acc_prev: [0.0, 0.0, -super::GRAVITY_Z],
-        trees,
-        damping_scratch: Vec::new(),
+        acc: Accel {
+            link: acc_link,
+            last_vel: Vector3::zeros(),
+            value: [0.0; 3],
+        },
+        tree,
     })
 }
 
-/// Inserts one dynamic body with explicit mass properties (colliders are massless).
-pub(super) fn insert_body(
-    phys: &mut PhysicsWorld,
-    pose: &Isometry3<f64>,
-    mass: f64,
-    inertia: Vector3<f64>,
-) -> RigidBodyHandle {
-    let mprops = MassProperties::new(Vector::ZERO, mass as f32, vec_to_r(&inertia));
-    let rb = RigidBodyBuilder::dynamic()
-        .pose(pose_to_r(pose))
-        .additional_mass_properties(mprops)
-        // A sleeping robot would not wake on a hinge command; SimSpark's wake-up is per body.
-        .can_sleep(false)
-        .build();
-    phys.bodies.insert(rb)
-}
-
-/// Principal inertia of a uniform solid (ODE's `dMassSet*Total`), about its centre.
-pub(super) fn inertia(m: f64, shape: &Shape) -> Option<Vector3<f64>> {
-    let i = match *shape {
-        Shape::Box { size } => Vector3::new(
-            m * (size.y * size.y + size.z * size.z) / 12.0,
-            m * (size.x * size.x + size.z * size.z) / 12.0,
-            m * (size.x * size.x + size.y * size.y) / 12.0,
-        ),
-        Shape::Sphere { radius: r } => Vector3::repeat(0.4 * m * r * r),
-        Shape::Capsule {
-            radius: r,
-            length: l,
-        } => {
-            let vc = std::f64::consts::PI * r * r * l;
-            let vs = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
-            let (mc, ms) = (m * vc / (vc + vs), m * vs / (vc + vs));
-            let ixy = mc * (0.25 * r * r + l * l / 12.0)
-                + ms * (0.4 * r * r + 0.25 * l * l + 0.375 * l * r);
-            Vector3::new(ixy, ixy, mc * 0.5 * r * r + ms * 0.4 * r * r)
-        }
-        Shape::Cylinder {
-            radius: r,
-            length: l,
-        } => {
-            let ixy = m * (3.0 * r * r + l * l) / 12.0;
-            Vector3::new(ixy, ixy, 0.5 * m * r * r)
-        }
-        Shape::Plane { .. } => return None,
-    };
-    (i.iter().all(|v| v.is_finite() && *v > 0.0)).then_some(i)
-}
-
-/// A world frame at `anchor` whose x axis is `axis` (rapier's revolute DoF is about local x).
-fn axis_frame(anchor: Vector3<f64>, axis: Vector3<f64>) -> Isometry3<f64> {
-    let rot = UnitQuaternion::rotation_between(&Vector3::x(), &axis).unwrap_or_else(|| {
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
-    });
-    Isometry3::from_parts(Translation3::from(anchor), rot)
-}
-
-/// Adds model joint `j` (its parent already in the multibody) and returns its description.
-fn add_joint(
-    phys: &mut PhysicsWorld,
-    model: &PhysicsView,
-    j: usize,
-    to_origin: &Isometry3<f64>,
-    links: &mut Vec<Link>,
-    dofs: &mut Vec<Dof>,
-    new_tree: Option<&mut Vec<Tree>>,
-) -> Result<JointInfo, WorldError> {
-    let joint = &model.joints[j];
-    let name = joint.perceptor.clone().unwrap_or_else(|| format!("#{j}"));
-    let (child, parent) = (joint.child.unwrap_or(0), joint.parent.unwrap_or(0));
-    let anchor = joint
-        .anchor
-        .map(|a| (to_origin * a).coords)
-        .unwrap_or_else(|| (to_origin * model.bodies[child].pose).translation.vector);
-    let axis_of = |k: usize| -> Result<(Vector3<f64>, &spark_rsg::robot::JointAxis), WorldError> {
-        let ax = joint
-            .axes
-            .get(k)
-            .ok_or_else(|| WorldError::InvalidModel(format!("joint {name}: axis {k} missing")))?;
-        let d = ax.direction.unwrap_or_else(Vector3::x);
-        let n = d.norm();
-        if !(n.is_finite() && n > 1e-9) {
-            return Err(WorldError::InvalidModel(format!("joint {name}: zero axis")));
-        }
-        Ok((d / n, ax))
-    };
-    let info = |kind, dofs| JointInfo {
-        kind,
-        perceptor: joint.perceptor.as_deref().map(SmolStr::new),
-        effector: joint.effector.clone(),
-        effector_key: joint.effector.as_deref().map_or(0, super::motor::name_key),
-        dofs,
-    };
-    let pose_of = |phys: &PhysicsWorld, h: RigidBodyHandle| pose_from_r(phys.bodies[h].position());
-    match joint.kind {
-        JointKind::Hinge => {
-            let (axis, ax) = axis_of(0)?;
-            let (mut p, c) = (links[parent].handle, links[child].handle);
-            if let Some(trees) = new_tree {
-                // The hinge hangs from the limb's welded root instead of the parent.
-                let root = limbs::weld_root(phys, model, child, links, p, anchor, &name)?;
-                trees.push(root);
-                p = links[root.root].handle;
-            }
-            let d = revolute(phys, p, c, anchor, axis, ax, &name)?;
-            dofs.push(d);
-            Ok(info(Kind::Hinge, vec![dofs.len() - 1]))
-        }
-        JointKind::Universal => {
-            // rapier multibodies cannot integrate two free angular DoFs in one joint, so a
-            // universal joint is two hinges through a small virtual link at the anchor. ODE
-            // fixes axis 1 on body1 (the child) and axis 2 on body2 (the parent): the chain is
-            // parent →(axis 2)→ virtual →(axis 1)→ child.
-            let (axis1, ax1) = axis_of(0)?;
-            let (axis2, ax2) = axis_of(1)?;
-            let child_mass = model.bodies[child].mass.unwrap_or(0.1);
-            let vpose = Isometry3::from_parts(
-                Translation3::from(anchor),
-                pose_of(phys, links[parent].handle).rotation,
-            );
-            let vm = (0.01 * child_mass).max(1e-3);
-            let vh = insert_body(phys, &vpose, vm, Vector3::repeat(0.4 * vm * 0.01 * 0.01));
-            links.push(Link {
-                name: format!("{}#ujoint", model.bodies[child].name),
-                handle: vh,
-                drag: (0.0, 0.0),
-            });
-            let d2 = revolute(phys, links[parent].handle, vh, anchor, axis2, ax2, &name)?;
-            let d1 = revolute(phys, vh, links[child].handle, anchor, axis1, ax1, &name)?;
-            dofs.push(d1);
-            dofs.push(d2);
-            Ok(info(Kind::Universal, vec![dofs.len() - 2, dofs.len() - 1]))
-        }
-        JointKind::Fixed => {
-            let (p, c) = (links[parent].handle, links[child].handle);
-            let frame =
-                Isometry3::from_parts(Translation3::from(anchor), UnitQuaternion::identity());
-            let f1 = pose_of(phys, p).inverse() * frame;
-            let f2 = pose_of(phys, c).inverse() * frame;
-            let g = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
-                .local_frame1(pose_to_r(&f1))
-                .local_frame2(pose_to_r(&f2))
-                .contacts_enabled(false)
-                .build();
-            phys.multibody_joints
-                .insert(p, c, g, true)
-                .ok_or_else(|| WorldError::InvalidModel(format!("joint {name} closes a loop")))?;
-            Ok(info(Kind::Fixed, vec![]))
-        }
-        ref k => Err(WorldError::InvalidModel(format!(
-            "joint {name}: {} joints are not supported",
-            k.as_str()
-        ))),
+fn dof(ax: &JointAxis, axis: usize) -> Dof {
+    let deg = |d: f64| f32r(d * (std::f64::consts::PI / 180.0));
+    let (mut lo, mut hi) = (
+        ax.low_stop_deg.map(deg).unwrap_or(f64::NEG_INFINITY),
+        ax.high_stop_deg.map(deg).unwrap_or(f64::INFINITY),
+    );
+    if lo > hi {
+        (lo, hi) = (f64::NEG_INFINITY, f64::INFINITY);
     }
-}
-
-/// One revolute multibody joint, angle 0 at the current poses.
-fn revolute(
-    phys: &mut PhysicsWorld,
-    parent: RigidBodyHandle,
-    child: RigidBodyHandle,
-    anchor: Vector3<f64>,
-    axis: Vector3<f64>,
-    ax: &spark_rsg::robot::JointAxis,
-    name: &str,
-) -> Result<Dof, WorldError> {
-    let frame = axis_frame(anchor, axis);
-    let pp = pose_from_r(phys.bodies[parent].position());
-    let cp = pose_from_r(phys.bodies[child].position());
-    let f1 = pp.inverse() * frame;
-    let f2 = cp.inverse() * frame;
-    let lo = ax
-        .low_stop_deg
-        .map(f64::to_radians)
-        .unwrap_or(f64::NEG_INFINITY);
-    let hi = ax
-        .high_stop_deg
-        .map(f64::to_radians)
-        .unwrap_or(f64::INFINITY);
-    let mut b = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-        .local_frame1(pose_to_r(&f1))
-        .local_frame2(pose_to_r(&f2))
-        .contacts_enabled(false);
-    if lo.is_finite() && hi.is_finite() && lo <= hi {
-        b = b.limits(JointAxis::AngX, [lo as f32, hi as f32]);
-    }
-    phys.multibody_joints
-        .insert(parent, child, b.build(), true)
-        .ok_or_else(|| WorldError::InvalidModel(format!("joint {name} closes a loop")))?;
-    let (lo, hi) = if lo <= hi {
-        (lo, hi)
-    } else {
-        (f64::NEG_INFINITY, f64::INFINITY)
-    };
-    Ok(Dof {
-        child,
-        parent,
-        axis_parent: pp.rotation.inverse() * axis,
+    Dof {
+        joint: usize::MAX,
+        axis,
         lo,
         hi,
-        max_speed: ax.max_speed.map(f64::abs).unwrap_or(f64::INFINITY),
-        fmax: ax.max_motor_force.map(f64::abs).unwrap_or(0.0),
-        v_cmd: 0.0,
+        max_speed: ax.max_speed.map(|v| f32r(v.abs())).unwrap_or(f64::INFINITY),
         frozen: false,
-    })
+    }
 }
 
 #[cfg(test)]
@@ -454,45 +471,43 @@ mod tests {
         )
         .unwrap();
         assert!((c - s).norm() < 1e-12);
-        // A long capsule is close to a cylinder of the same length.
-        let c = inertia(
-            1.0,
-            &Shape::Capsule {
-                radius: 0.001,
-                length: 1.0,
-            },
-        )
-        .unwrap();
-        assert!((c.x - 1.0 / 12.0).abs() < 1e-3);
         assert!(inertia(1.0, &Shape::Sphere { radius: 0.0 }).is_none());
     }
 
     #[test]
-    fn axis_frame_puts_x_on_the_axis() {
-        for axis in [
-            Vector3::x(),
-            -Vector3::x(),
-            Vector3::new(-1.0, 0.0, 1.0).normalize(),
-        ] {
-            let f = axis_frame(Vector3::new(1.0, 2.0, 3.0), axis);
-            assert!((f.rotation * Vector3::x() - axis).norm() < 1e-9);
-            assert_eq!(f.translation.vector, Vector3::new(1.0, 2.0, 3.0));
-        }
+    fn surfaces_start_from_simsparks_default_handler() {
+        let s = surface(None);
+        assert_eq!(s.bounce, Some((0.8f32 as f64, 2.0)));
+        assert_eq!(s.slip, None);
+        let robot = spark_rsg::robot::Surface {
+            bounce_mode: Some(false),
+            soft_erp_mode: Some(true),
+            soft_erp: Some(0.6),
+            soft_cfm_mode: Some(true),
+            soft_cfm: Some(1e-4),
+            slip_mode: Some(true),
+            slip: Some(5e-3),
+            ..Default::default()
+        };
+        let s = surface(Some(&robot));
+        assert_eq!(s.bounce, None);
+        assert_eq!(s.soft_erp, Some(0.6f32 as f64));
+        assert_eq!(s.slip, Some(5e-3f32 as f64));
     }
 
     #[test]
     fn a_model_that_is_not_one_tree_is_rejected() {
-        let mut world = PhysicsWorld::new();
+        let mut d = Dynamics::default();
         let empty = PhysicsView::default();
         assert!(matches!(
-            build_robot(&mut world, &empty, 1, 1.0, true),
+            build_robot(&mut d, &empty, None),
             Err(WorldError::InvalidModel(_))
         ));
         let mut nao =
             spark_rsg::load_robot(&spark_rsg::SearchPath::new(), spark_rsg::NAO, &[]).unwrap();
         nao.joints.remove(0); // the neck: head and neck are cut off the torso
         assert!(matches!(
-            build_robot(&mut world, &nao, 1, 1.0, true),
+            build_robot(&mut d, &nao, None),
             Err(WorldError::InvalidModel(_))
         ));
     }

@@ -1,34 +1,27 @@
-//! The physics world: a ground plane, gravity and robots, on rapier3d. No I/O.
+//! The physics world: the field, the ball and robots, stepped as SimSpark steps them. No I/O.
 //!
 //! The simulation side (`sim`, `net`) owns one [`World`] in its loop thread and talks to it only
 //! through the API below (the contract is `server/DESIGN.md`).
 //!
-//! # How a robot is simulated
+//! # How the world is simulated
 //!
-//! * **Reduced coordinates**: every joint is a rapier multibody joint, built generically from the
-//!   spark-rsg model ([`build`]). Impulse joints cannot hold the Nao's chain of light links (see
-//!   `shared/spec/PHYSICS-NOTES.md`); reduced coordinates can, which is also closer to ODE's
-//!   direct `dWorldStep` solver that SimSpark uses. By default ([`Articulation::Limbs`]) the
-//!   torso with the head and each leg and arm are five multibodies, each limb welded to the
-//!   torso by one fixed impulse joint at its first hinge: rapier's articulated step costs about
-//!   links × DoFs² per multibody, so this is 1.6 times fewer instructions per step than one
-//!   28-DoF multibody ([`Articulation::Whole`]), and it stands as still.
-//! * **Motors** ([`motor`]): SimSpark's hinge motor (target velocity, at most FMax) is expressed as
-//!   implicit per-DoF damping plus a feed-forward torque, which the articulated dynamics solve
-//!   exactly in one step.
-//! * **Contacts** ([`contact`]): ODE's soft contacts mapped onto rapier's spring-like softness.
-//! * **Perceptors** ([`sense`]) in the model's scene (pre-)order, as SimSpark emits them.
-//! * **Placement** ([`place`]): upright, lowest point on the ground, no free fall.
+//! * **ODE's step** ([`spark_physics`]): bodies in maximal coordinates, joints and contacts as
+//!   constraint rows with ERP/CFM, motors as velocity rows bounded by FMax, the boxed LCP solved
+//!   exactly, semi-implicit Euler, auto-disable: the equations SimSpark's `dWorldStep` solves,
+//!   so that agents tuned on SimSpark walk, kick and fall here as there.
+//! * **Collision** ([`spark_physics::collide`], [`contacts`]): ODE's kernels for everything against the field
+//!   plane and the ball, parry's manifolds for robot against robot or goal post.
+//! * **Robots** ([`build`]) from spark-rsg models, every number through `float` as SimSpark's
+//!   scene graph passes it to ODE; **motors** ([`motor`]) as SimSpark's hinge effector writes
+//!   them; **perceptors** ([`sense`]) as SimSpark's compute them; **placement** ([`place`]).
 //!
-//! Everything is deterministic: rapier is built with `enhanced-determinism`, robots live in a
-//! `BTreeMap` keyed by id, and every other collection is a `Vec` walked in a fixed order.
+//! Everything is deterministic: robots live in a `BTreeMap` keyed by id and every other
+//! collection is a `Vec` walked in a fixed order.
 
 mod ball;
 mod build;
-mod contact;
-mod convert;
+mod contacts;
 mod field;
-mod limbs;
 mod motor;
 mod place;
 mod robot;
@@ -38,81 +31,60 @@ mod sense;
 use std::collections::BTreeMap;
 
 use nalgebra::{Isometry3, Vector3};
-use rapier3d::prelude::*;
-use spark_protocol::agent::Percept;
 
-pub use contact::ContactConfig;
 pub use field::{BALL_MASS, BALL_RADIUS};
 use robot::Robot;
+pub use spark_physics::{SolveStats, StepStats};
 
 /// Gravity along world z, m/s² (SimSpark §4.5).
 pub const GRAVITY_Z: f64 = -9.81;
 
-/// World settings. [`Default`] is what the server uses.
-#[derive(Debug, Clone, PartialEq)]
-pub struct WorldConfig {
-    /// Physics steps per cycle. Each is a full rapier step of `dt / substeps`.
-    ///
-    /// Default 1: SimSpark itself takes one ODE `dWorldStep` of 0.02 s per cycle, and one
-    /// multibody step at 0.02 s holds every Nao type standing (tilt well under 1°) because the
-    /// articulated dynamics and the implicit servo damping are solved directly, as ODE's direct
-    /// solver does; contacts and joint stops are what the iterative part solves (see
-    /// [`WorldConfig::solver_iterations`]). More substeps cost linearly (the articulated
-    /// dynamics dominate) and are there for experiments.
-    pub substeps: usize,
-    /// Simulated time per cycle, s (SimSpark: 0.02).
-    pub dt: f64,
-    /// rapier solver iterations per step (its internal TGS sub-iterations for contacts and joint
-    /// limits). Default 1: each iteration costs about as much as the articulated dynamics, and
-    /// one already holds every type standing (10 s: torso height within 1.1 mm, tilt < 0.5°);
-    /// 4 (rapier's default) gives 0.02 mm / 0.1° at a quarter of the speed
-    /// (measured: 1 Nao idle ~6,200 vs ~1,440 steps/s under load).
-    pub solver_iterations: usize,
-    /// Servo gain D, N·m·s/rad: the damping each joint DoF gets towards its commanded velocity
-    /// while the torque `D·|v_cmd − q̇|` stays below the joint's max force.
-    pub servo_damping: f64,
-    /// Contact parameters.
-    pub contact: ContactConfig,
-    /// SimSpark 0.7.3's hinge "range guard" (§3.2, quirk 30): a velocity command given while
-    /// the joint sits at or beyond a stop is ignored and the previous velocity stays active.
-    /// On by default because agents are tuned to it.
-    pub range_guard: bool,
-    /// Report ACC one step late, as SimSpark does (it samples the accelerometer before the
-    /// step, quirk 15). Off by default: ACC describes the last step, like GYR and HJ.
-    pub acc_lag: bool,
-    /// How a robot is split into multibodies.
-    pub articulation: Articulation,
-    /// rapier's PGS iterations inside each solver iteration (`num_internal_pgs_iterations`).
-    /// They iterate the constraints only (no new articulated dynamics), so they are cheap (5 %
-    /// of a step from 8 to 12); the welds of [`Articulation::Limbs`] need them. Default 12: a
-    /// standing robot's GYR stays within 0.1 °/s of rest and its ACC within 0.02 m/s² (8: 0.5
-    /// °/s and 0.06 m/s²; 4: ACC still trembles by 0.05 m/s² after 1 s; 1: the robot sags by
-    /// 9 mm and tilts 4°).
-    pub pgs_iterations: usize,
-}
-
-/// How a robot's joints are grouped into rapier multibodies (`limbs` or `whole` in flags and
-/// the config file).
+/// Where robots come into the world and where init and beam put them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum Articulation {
-    /// Torso with head, and each limb that carries at least three DoFs (the Nao's legs and
-    /// arms), as multibodies of their own, the limbs welded to the torso.
+pub enum Spawn {
+    /// Built standing on its soles at the spawn spot; init and beam put the soles on the
+    /// ground (no free fall, no drop).
     #[default]
-    Limbs,
-    /// One multibody per robot (the project's first model: 1.6 times the cost).
-    Whole,
+    Standing,
+    /// As SimSpark: built at the model's pose (the Nao's torso at (0, −1, 1.5), falling), init
+    /// and beam put the torso at 0.4 m whatever the leg length (quirks 10-11).
+    Simspark,
 }
 
-impl std::str::FromStr for Articulation {
+impl std::str::FromStr for Spawn {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
         match s {
-            "limbs" => Ok(Articulation::Limbs),
-            "whole" => Ok(Articulation::Whole),
-            _ => Err(format!("expected limbs or whole, got {s:?}")),
+            "standing" => Ok(Spawn::Standing),
+            "simspark" => Ok(Spawn::Simspark),
+            _ => Err(format!("expected standing or simspark, got {s:?}")),
         }
     }
+}
+
+/// World settings. [`Default`] is what the server uses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorldConfig {
+    /// Physics steps per cycle, each of `dt / substeps` (SimSpark: 1).
+    pub substeps: usize,
+    /// Simulated time per cycle, s (SimSpark: 0.02; ODE gets it as a `float`, as SimSpark
+    /// passes it).
+    pub dt: f64,
+    /// SimSpark 0.7.3's hinge "range guard" (§3.2, quirk 30): a velocity command given while
+    /// the joint sits at or beyond a stop is ignored and the previous velocity stays active.
+    pub range_guard: bool,
+    /// Sample ACC before the step, as SimSpark does (quirk 15: it reports the step before);
+    /// off, ACC describes the last step, like GYR and HJ.
+    pub acc_lag: bool,
+    /// Spawn and placement.
+    pub spawn: Spawn,
+    /// ODE's auto-disable (SimSpark turns it on): bodies still for 10 steps sleep until
+    /// something wakes them.
+    pub auto_disable: bool,
+    /// Overrides every joint's max motor force, N·m (a deliberately wrong model for the
+    /// fidelity checks).
+    pub fmax_override: Option<f64>,
 }
 
 impl Default for WorldConfig {
@@ -120,13 +92,11 @@ impl Default for WorldConfig {
         WorldConfig {
             substeps: 1,
             dt: 0.02,
-            solver_iterations: 1,
-            servo_damping: 1.0e4,
-            contact: ContactConfig::default(),
             range_guard: true,
             acc_lag: false,
-            articulation: Articulation::Limbs,
-            pgs_iterations: 12,
+            spawn: Spawn::Standing,
+            auto_disable: true,
+            fmax_override: None,
         }
     }
 }
@@ -171,7 +141,7 @@ pub enum WorldError {
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RobotSense {
     /// GYR, ACC, HJ/UJ and FRP (only while in contact) in SimSpark's pre-order (§2.1).
-    pub percepts: Vec<Percept>,
+    pub percepts: Vec<spark_protocol::agent::Percept>,
     /// Index in `percepts` where the vision percept (`See`) belongs (after the head's joints);
     /// `percepts.len()` if the model has no vision perceptor.
     pub vision_slot: usize,
@@ -183,10 +153,11 @@ pub struct RobotSense {
 /// walls and ball ([`field`]), robots.
 pub struct World {
     config: WorldConfig,
-    phys: PhysicsWorld,
+    dynamics: spark_physics::Dynamics,
     field: field::Field,
     robots: BTreeMap<RobotId, Robot>,
     next_id: u32,
+    pass: contacts::Pass,
     /// Robots that touched the ball during the last step, in id order.
     ball_touchers: Vec<RobotId>,
     /// Pairs of robots in contact after the last step (lower id first), in order.
@@ -194,32 +165,36 @@ pub struct World {
 }
 
 impl World {
-    /// An empty world with a ground plane. Out-of-range settings are clamped (at least one
-    /// substep and one solver iteration, a positive finite `dt`).
+    /// An empty world with the field. Out-of-range settings are clamped (at least one substep,
+    /// a positive finite `dt`).
     pub fn new(config: WorldConfig) -> World {
         let mut config = config;
         config.substeps = config.substeps.max(1);
-        config.solver_iterations = config.solver_iterations.max(1);
-        config.pgs_iterations = config.pgs_iterations.max(1);
         if !(config.dt.is_finite() && config.dt > 0.0) {
             tracing::warn!(dt = config.dt, "invalid world dt, using 0.02 s");
             config.dt = 0.02;
         }
-        let mut phys = PhysicsWorld::new();
-        phys.gravity = Vector::new(0.0, 0.0, GRAVITY_Z as f32);
-        let p = &mut phys.integration_parameters;
-        p.dt = (config.dt / config.substeps as f64) as f32;
-        p.num_solver_iterations = config.solver_iterations;
-        p.num_internal_pgs_iterations = config.pgs_iterations;
-        config.contact.apply(p);
-        contact::add_ground(&mut phys, &config.contact);
-        let field = field::add_field(&mut phys, &config.contact);
+        let defaults = spark_physics::Params::default();
+        // SimSpark's world settings, each through `float` (spark.rb).
+        let params = spark_physics::Params {
+            gravity: Vector3::new(0.0, 0.0, build::f32r(GRAVITY_Z)),
+            cfm: build::f32r(1e-5),
+            contact: spark_physics::ContactParams {
+                surface_layer: build::f32r(0.001),
+                ..defaults.contact
+            },
+            auto_disable: defaults.auto_disable.filter(|_| config.auto_disable),
+            ..defaults
+        };
+        let mut dynamics = spark_physics::Dynamics::new(params);
+        let field = field::add_field(&mut dynamics);
         World {
             config,
-            phys,
+            dynamics,
             field,
             robots: BTreeMap::new(),
             next_id: 0,
+            pass: contacts::Pass::default(),
             ball_touchers: Vec::new(),
             robot_contacts: Vec::new(),
         }
@@ -230,9 +205,15 @@ impl World {
         &self.config
     }
 
-    /// Builds one robot (rapier multibodies rooted at the torso, [`Articulation`]) from a spark-rsg model, standing
-    /// upright with its soles on the ground at (x, y) facing yaw (degrees, world frame, 0 = the
-    /// robot's forward axis, local +y, along world +y), joints at 0, velocities 0.
+    /// What the last physics step did (islands, rows, solver rounds).
+    pub fn step_stats(&self) -> StepStats {
+        self.dynamics.stats()
+    }
+
+    /// Builds one robot from a spark-rsg model. With [`Spawn::Standing`] it stands upright
+    /// with its soles on the ground at (x, y) facing yaw (degrees, world frame, 0 = the
+    /// robot's forward axis, local +y, along world +y), joints at 0, velocities 0; with
+    /// [`Spawn::Simspark`] it is left where the model builds it (in the air), as SimSpark does.
     pub fn spawn_robot(
         &mut self,
         model: &spark_rsg::PhysicsView,
@@ -241,37 +222,31 @@ impl World {
         yaw_deg: f64,
     ) -> Result<RobotId, WorldError> {
         finite("spawn position", &[x, y, yaw_deg])?;
-        let group = self.free_group();
-        let robot = build::build_robot(
-            &mut self.phys,
-            model,
-            group,
-            self.config.contact.friction,
-            self.config.articulation == Articulation::Limbs,
-        )?;
+        let mut robot = build::build_robot(&mut self.dynamics, model, self.config.fmax_override)?;
         let id = RobotId(self.next_id);
         self.next_id = self.next_id.wrapping_add(1);
-        for &h in &robot.colliders {
-            if let Some(c) = self.phys.colliders.get_mut(h) {
-                c.user_data = u128::from(id.0) + 1;
-            }
+        robot.restart_acc(&self.dynamics);
+        if self.config.spawn == Spawn::Standing {
+            place::place(&mut self.dynamics, &mut robot, x, y, yaw_deg, true);
+        } else {
+            // SimSpark's accelerometer reads 0 until its first sample.
+            robot.acc.value = [0.0; 3];
         }
         self.robots.insert(id, robot);
-        self.place_standing(id, x, y, yaw_deg);
-        tracing::debug!(?id, group, "robot spawned");
+        tracing::debug!(?id, "robot spawned");
         Ok(id)
     }
 
     /// Removes a robot and everything it is made of. Unknown ids are ignored.
     pub fn remove_robot(&mut self, id: RobotId) {
         if let Some(robot) = self.robots.remove(&id) {
-            robot.remove_from(&mut self.phys);
+            robot.remove_from(&mut self.dynamics);
         }
     }
 
-    /// Beam/init placement: upright, soles on the ground for the current joint angles (lowest point of
-    /// the robot at z = 0, no penetration), torso yaw `yaw_deg`, all velocities zero.
-    /// Unknown ids and non-finite numbers are logged and ignored.
+    /// Beam/init placement: upright with torso yaw `yaw_deg`, all velocities zero; soles on
+    /// the ground ([`Spawn::Standing`]) or torso at 0.4 m ([`Spawn::Simspark`]). Unknown ids and
+    /// non-finite numbers are logged and ignored.
     pub fn place_standing(&mut self, id: RobotId, x: f64, y: f64, yaw_deg: f64) {
         if finite("place_standing", &[x, y, yaw_deg]).is_err() {
             tracing::warn!(
@@ -279,12 +254,14 @@ impl World {
                 x,
                 y,
                 yaw_deg,
-                "place_standing with non-finite numbers ignored"
+                "placement with non-finite numbers ignored"
             );
             return;
         }
+        let standing = self.config.spawn == Spawn::Standing;
         if let Some(robot) = self.robots.get_mut(&id) {
-            place::place_standing(&mut self.phys, robot, x, y, yaw_deg);
+            place::place(&mut self.dynamics, robot, x, y, yaw_deg, standing);
+            self.after_teleport(id);
         }
     }
 
@@ -294,10 +271,12 @@ impl World {
             tracing::warn!(?id, ?pos, "translate_torso with non-finite numbers ignored");
             return;
         }
+        let wake = self.config.spawn == Spawn::Standing;
         if let Some(robot) = self.robots.get_mut(&id) {
-            let mut pose = robot.torso_pose(&self.phys);
+            let mut pose = robot.torso_pose(&self.dynamics);
             pose.translation.vector = Vector3::from(pos);
-            place::set_root_pose(&mut self.phys, robot, pose);
+            place::set_root_pose(&mut self.dynamics, robot, pose, wake);
+            self.after_teleport(id);
         }
     }
 
@@ -312,9 +291,21 @@ impl World {
             );
             return;
         }
+        let wake = self.config.spawn == Spawn::Standing;
         if let Some(robot) = self.robots.get_mut(&id) {
             let pose = place::upright(robot, Vector3::from(pos), rot_deg);
-            place::set_root_pose(&mut self.phys, robot, pose);
+            place::set_root_pose(&mut self.dynamics, robot, pose, wake);
+            self.after_teleport(id);
+        }
+    }
+
+    /// After a teleport: with exact ACC timing the accelerometer's history restarts at rest
+    /// (SimSpark's keeps its last sample, so its next reading shows the jump).
+    fn after_teleport(&mut self, id: RobotId) {
+        if !self.config.acc_lag
+            && let Some(robot) = self.robots.get_mut(&id)
+        {
+            robot.restart_acc(&self.dynamics);
         }
     }
 
@@ -331,7 +322,7 @@ impl World {
             .robots
             .get_mut(&id)
             .ok_or(WorldError::UnknownRobot(id))?;
-        motor::command_hinge(&self.phys, robot, effector, rad_s, guard)
+        motor::command_hinge(&mut self.dynamics, robot, effector, rad_s, guard)
     }
 
     /// A universal joint effector command (rad/s about axis 1 and axis 2).
@@ -347,7 +338,7 @@ impl World {
             .robots
             .get_mut(&id)
             .ok_or(WorldError::UnknownRobot(id))?;
-        motor::command_universal(&self.phys, robot, effector, rad_s, guard)
+        motor::command_universal(&mut self.dynamics, robot, effector, rad_s, guard)
     }
 
     /// Training extension: set joint angles (by perceptor or effector name, radians) with zero joint
@@ -361,11 +352,7 @@ impl World {
         angles: &[(&str, f64)],
         standing: bool,
     ) -> Result<(), WorldError> {
-        let robot = self
-            .robots
-            .get_mut(&id)
-            .ok_or(WorldError::UnknownRobot(id))?;
-        place::set_joint_angles(&mut self.phys, robot, angles, standing, None)
+        self.set_pose(id, angles, standing, None)
     }
 
     /// As [`World::set_joint_angles`], and also turns the torso to the world orientation
@@ -382,36 +369,66 @@ impl World {
             .robots
             .get_mut(&id)
             .ok_or(WorldError::UnknownRobot(id))?;
-        place::set_joint_angles(&mut self.phys, robot, angles, standing, torso)
+        place::set_joint_angles(&mut self.dynamics, robot, angles, standing, torso)?;
+        robot.restart_acc(&self.dynamics);
+        Ok(())
     }
 
-    /// One cycle: `dt` (0.02 s) of simulated time, in [`WorldConfig::substeps`] rapier steps.
+    /// One cycle: `dt` (0.02 s) of simulated time, in [`WorldConfig::substeps`] steps, each as
+    /// SimSpark's: pre-physics (drag, the accelerometer's sample with SimSpark timing), the
+    /// collision pass, ODE's step, then the perceptors' readout.
     pub fn step(&mut self) {
-        let sub_dt = self.config.dt / self.config.substeps as f64;
+        let h = build::f32r(self.config.dt / self.config.substeps as f64);
         self.ball_touchers.clear();
-        for robot in self.robots.values_mut() {
-            robot.begin_cycle();
-        }
-        for _ in 0..self.config.substeps {
-            let ball = self.field.before_step(&self.phys);
+        self.robot_contacts.clear();
+        for s in 0..self.config.substeps {
             for robot in self.robots.values_mut() {
-                motor::apply(&mut self.phys, robot, self.config.servo_damping, sub_dt);
+                if s == 0 && self.config.acc_lag {
+                    robot.sample_acc(&self.dynamics, self.config.dt);
+                }
+                robot.clear_touches();
+                motor::apply_drag(&mut self.dynamics, robot);
             }
-            self.phys.step();
-            self.field.roll(&mut self.phys, ball, sub_dt);
-            for robot in self.robots.values_mut() {
-                contact::accumulate_frp(&self.phys, robot, sub_dt);
-            }
-            self.collect_ball_touches();
+            self.field.apply_drag(&mut self.dynamics);
+            self.pass.collect(&self.dynamics, &self.field, &self.robots);
+            self.dynamics.step(h, &self.pass.contacts);
+            self.record_contacts();
         }
-        self.collect_robot_contacts();
         for robot in self.robots.values_mut() {
-            robot.end_cycle(
-                &self.phys,
-                self.config.dt,
-                self.config.substeps,
-                self.config.acc_lag,
-            );
+            robot.finish_frp(&self.dynamics);
+            if !self.config.acc_lag {
+                robot.sample_acc(&self.dynamics, self.config.dt);
+            }
+        }
+        self.robot_contacts.sort();
+        self.robot_contacts.dedup();
+    }
+
+    /// Feeds the step's contact forces to the force resistance perceptors and records ball
+    /// touches and robot contacts.
+    fn record_contacts(&mut self) {
+        use contacts::Owner;
+        for (i, (c, m)) in self.pass.contacts.iter().zip(&self.pass.meta).enumerate() {
+            let f = self.dynamics.contact_force(i);
+            for (owner, force) in [(m.first, f), (m.second, -f)] {
+                if let Owner::Robot { id, collider } = owner
+                    && let Some(robot) = self.robots.get_mut(&id)
+                    && let Some(frp) = robot.colliders[collider].frp
+                {
+                    robot.frps[frp].touches.push((c.pos, force));
+                }
+            }
+            match (m.first, m.second) {
+                (Owner::Robot { id, .. }, Owner::Ball) | (Owner::Ball, Owner::Robot { id, .. }) => {
+                    if let Err(at) = self.ball_touchers.binary_search(&id) {
+                        self.ball_touchers.insert(at, id);
+                    }
+                }
+                (Owner::Robot { id: a, .. }, Owner::Robot { id: b, .. }) if a != b => {
+                    self.robot_contacts.push((a.min(b), a.max(b)));
+                }
+                _ => {}
+            }
         }
     }
 
@@ -420,7 +437,7 @@ impl World {
     /// An unknown id gives an empty [`RobotSense`].
     pub fn sense(&self, id: RobotId) -> RobotSense {
         match self.robots.get(&id) {
-            Some(robot) => sense::sense(&self.phys, robot),
+            Some(robot) => sense::sense(&self.dynamics, robot),
             None => RobotSense {
                 torso: Isometry3::identity(),
                 ..RobotSense::default()
@@ -432,13 +449,13 @@ impl World {
     pub fn torso_pose(&self, id: RobotId) -> Isometry3<f64> {
         self.robots
             .get(&id)
-            .map(|r| r.torso_pose(&self.phys))
+            .map(|r| r.torso_pose(&self.dynamics))
             .unwrap_or_else(Isometry3::identity)
     }
 
     /// The world pose of one of the robot's bodies by part name (`body`, `head`, `rthigh`, ...).
     pub fn body_pose(&self, id: RobotId, part: &str) -> Option<Isometry3<f64>> {
-        self.robots.get(&id)?.body_pose(&self.phys, part)
+        self.robots.get(&id)?.body_pose(&self.dynamics, part)
     }
 
     /// Part names of the robot's bodies, in model order.
@@ -456,25 +473,7 @@ impl World {
 
     /// The lowest point of the robot's colliders (world z), for placement checks.
     pub fn lowest_point(&self, id: RobotId) -> Option<f64> {
-        self.robots.get(&id).map(|r| r.lowest_point(&self.phys))
-    }
-
-    /// A collision-group bit for a new robot: the lowest one no living robot uses. Bit 0 is the
-    /// ground and the field, bit 31 the ball. Beyond 30 robots bits are shared, and robots sharing a bit do not collide with
-    /// each other (logged once per spawn).
-    fn free_group(&self) -> u32 {
-        let used: u32 = self.robots.values().fold(0, |m, r| m | (1 << r.group_bit));
-        match (1..field::BALL_BIT).find(|b| used & (1 << b) == 0) {
-            Some(b) => b,
-            None => {
-                let b = 1 + (self.next_id % (field::BALL_BIT - 1));
-                tracing::warn!(
-                    bit = b,
-                    "more than 30 robots: sharing a collision group bit"
-                );
-                b
-            }
-        }
+        self.robots.get(&id).map(|r| r.lowest_point(&self.dynamics))
     }
 }
 

@@ -1,16 +1,20 @@
 //! Placement: spawn, beam/init, trainer moves and the joint-angle training extension.
 //!
-//! SimSpark builds the robot in the air and `init`/`beam` put the torso at z = 0.4 whatever the
-//! leg length (quirks 10-11: free fall, or feet inside the ground for types 1 and 3). Here every
-//! placement is exact: the robot's lowest collider point is put at z = 0 and all velocities are
-//! zeroed, so a standing robot starts at rest.
+//! Every placement moves the whole robot rigidly and zeroes every body's velocity, leaving the
+//! joints as they are (SimSpark's `MoveAndRotateAgent`), with positions and rotations through
+//! `float` as SimSpark's scene graph hands them to ODE. Where the robot goes depends on the
+//! spawn mode ([`super::Spawn`]): standing exactly on its soles, or SimSpark's torso at 0.4 m
+//! whatever the leg length (quirk 11).
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use rapier3d::prelude::*;
 
 use super::WorldError;
-use super::convert::{pose_from_r, pose_to_r};
+use super::build::pose32;
 use super::robot::{Kind, Robot};
+use spark_physics::Dynamics;
+
+/// Torso height SimSpark's init and beam use (`AgentRadius`, §3.3-§3.4).
+pub(crate) const SIMSPARK_TORSO_Z: f64 = 0.4;
 
 /// Upright torso pose at `pos` with yaw `yaw_deg` about world z (0 = the model's orientation,
 /// whose forward axis, local +y, is world +y).
@@ -19,98 +23,75 @@ pub(crate) fn upright(robot: &Robot, pos: Vector3<f64>, yaw_deg: f64) -> Isometr
     Isometry3::from_parts(Translation3::from(pos), yaw * robot.root_rot0)
 }
 
-/// Moves the whole robot rigidly so its torso has `pose`, keeping joint angles, zeroing every
-/// velocity.
-pub(crate) fn set_root_pose(phys: &mut PhysicsWorld, robot: &mut Robot, pose: Isometry3<f64>) {
-    let root = robot.links[robot.root].handle;
-    if let Some(rb) = phys.bodies.get_mut(root) {
-        rb.set_position(pose_to_r(&pose), true);
-    }
-    refresh(phys, robot);
-}
-
-/// Zeroes velocities and recomputes every link pose from the root pose and joint coordinates
-/// (a limb's root from the body it is welded to), so poses read back at once (not only after
-/// the next step).
-fn refresh(phys: &mut PhysicsWorld, robot: &mut Robot) {
+/// Moves the whole robot rigidly so its torso has `pose`, zeroing every velocity; `wake`
+/// also wakes sleeping bodies (SimSpark's placements do not).
+pub(crate) fn set_root_pose(d: &mut Dynamics, robot: &mut Robot, pose: Isometry3<f64>, wake: bool) {
+    let m = pose * robot.torso_pose(d).inverse();
     for link in &robot.links {
-        if let Some(rb) = phys.bodies.get_mut(link.handle) {
-            rb.set_linvel(Vector::ZERO, true);
-            rb.set_angvel(Vector::ZERO, true);
-        }
-    }
-    for tree in &robot.trees {
-        let root = robot.links[tree.root].handle;
-        if let Some((parent, weld)) = tree.weld {
-            // Trees come parent first, so the parent's pose is already final.
-            let pose = pose_from_r(phys.bodies[parent].position()) * weld;
-            if let Some(rb) = phys.bodies.get_mut(root) {
-                rb.set_position(pose_to_r(&pose), true);
-            }
-        }
-        forward_kinematics(phys, root);
-    }
-    robot.reset_history();
-}
-
-/// Poses of every link of the multibody rooted at `root` from the root's pose.
-fn forward_kinematics(phys: &mut PhysicsWorld, root: RigidBodyHandle) {
-    if let Some(id) = phys
-        .multibody_joints
-        .rigid_body_link(root)
-        .map(|l| l.multibody)
-        && let Some(mb) = phys.multibody_joints.get_multibody_mut(id)
-    {
-        mb.generalized_velocity_mut().fill(0.0);
-        mb.forward_kinematics(&phys.bodies, true);
-        // Not `update_rigid_bodies`: it writes the link poses without flagging a position
-        // change, so rapier would leave every non-root collider where it was until the end of
-        // the next step, and that step's contacts (foot on the ground at the old spot, metres
-        // away) would push the moved robot through lever arms of that length: the first-cycle
-        // tip of a robot placed after it had been stepped elsewhere. `set_position` flags the
-        // change, so the step starts by moving the colliders with their bodies.
-        for link in mb.links() {
-            if let Some(rb) = phys.bodies.get_mut(link.rigid_body_handle()) {
-                rb.set_position(*link.local_to_world(), true);
-            }
+        let p = pose32(&(m * d.body(link.body).pose()));
+        let b = d.body_mut(link.body);
+        b.set_pose(&p);
+        b.stop();
+        if wake {
+            d.enable(link.body);
         }
     }
 }
 
-/// Upright at (x, y) with yaw, lowest point at z = 0.
-pub(crate) fn place_standing(
-    phys: &mut PhysicsWorld,
-    robot: &mut Robot,
-    x: f64,
-    y: f64,
-    yaw_deg: f64,
-) {
-    let pose = upright(robot, Vector3::new(x, y, 0.0), yaw_deg);
-    set_root_pose(phys, robot, pose);
-    seat(phys, robot);
+/// Upright at (x, y) with yaw: soles on the ground (`standing`, resting in the surface
+/// layer) or SimSpark's torso height.
+pub(crate) fn place(d: &mut Dynamics, robot: &mut Robot, x: f64, y: f64, yaw: f64, standing: bool) {
+    let z = if standing { 0.0 } else { SIMSPARK_TORSO_Z };
+    let pose = upright(robot, Vector3::new(x, y, z), yaw);
+    set_root_pose(d, robot, pose, standing);
+    if standing {
+        seat(d, robot);
+    }
 }
 
-/// Shifts the robot vertically so its lowest point is at z = 0.
-fn seat(phys: &mut PhysicsWorld, robot: &mut Robot) {
-    let low = robot.lowest_point(phys);
+/// Shifts the robot vertically so its lowest point rests in the ground's surface layer
+/// (`surface_layer` below z = 0, where ODE's contact holds without pushing): the robot is in
+/// contact from the first step and does not settle.
+fn seat(d: &mut Dynamics, robot: &mut Robot) {
+    let low = robot.lowest_point(d);
     if low.is_finite() {
-        let mut pose = robot.torso_pose(phys);
-        pose.translation.vector.z -= low;
-        set_root_pose(phys, robot, pose);
+        let mut pose = robot.torso_pose(d);
+        pose.translation.vector.z -= low + d.params.contact.surface_layer;
+        set_root_pose(d, robot, pose, true);
+    }
+}
+
+/// The child's pose in its parent's frame for joint angles `q` (rad, per DoF of the joint).
+fn joint_transform(robot: &Robot, ji: usize, q: [f64; 2]) -> Isometry3<f64> {
+    let info = &robot.joints[ji];
+    let about = |axis: &Vector3<f64>, angle: f64| {
+        let r = UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(*axis), angle);
+        let a = Translation3::from(info.anchor);
+        a * r * a.inverse()
+    };
+    match info.kind {
+        Kind::Hinge => about(&info.axes[0], q[0]) * info.rest,
+        // Axis 2 is fixed in the parent; axis 1 turns with it.
+        Kind::Universal => about(&info.axes[1], q[1]) * about(&info.axes[0], q[0]) * info.rest,
+        Kind::Fixed => info.rest,
     }
 }
 
 /// Sets joint angles (radians, clamped to the stops) with zero velocities, torso position
 /// kept and its orientation kept or set to `torso`, then re-seats the robot on the ground if
-/// `standing`. All-or-nothing: names and numbers are
-/// checked before anything changes.
+/// `standing`. All-or-nothing: names and numbers are checked before anything changes.
 pub(crate) fn set_joint_angles(
-    phys: &mut PhysicsWorld,
+    d: &mut Dynamics,
     robot: &mut Robot,
     angles: &[(&str, f64)],
     standing: bool,
     torso: Option<UnitQuaternion<f64>>,
 ) -> Result<(), WorldError> {
+    let mut q: Vec<f64> = robot
+        .dofs
+        .iter()
+        .map(|dof| d.joint_angle(dof.joint, dof.axis))
+        .collect();
     let mut targets = Vec::with_capacity(angles.len());
     for &(name, a) in angles {
         if !a.is_finite() {
@@ -118,46 +99,39 @@ pub(crate) fn set_joint_angles(
                 what: format!("angle of {name}"),
             });
         }
-        let d = resolve(robot, name).ok_or_else(|| WorldError::UnknownJoint(name.to_string()))?;
-        let dof = &robot.dofs[d];
-        targets.push((d, a.clamp(dof.lo, dof.hi)));
+        let i = resolve(robot, name).ok_or_else(|| WorldError::UnknownJoint(name.to_string()))?;
+        let dof = &robot.dofs[i];
+        targets.push((i, a.clamp(dof.lo, dof.hi)));
     }
-    // Generalized displacement per multibody: target − current on each named DoF, 0 elsewhere.
-    let mut disp: Vec<(MultibodyIndex, usize, f32)> = Vec::with_capacity(targets.len());
-    for (d, target) in targets {
-        let dof = &robot.dofs[d];
-        let (q, _) = Robot::dof_state(phys, dof);
-        let Some((mb, assembly)) = Robot::dof_slot(phys, dof) else {
-            continue;
-        };
-        disp.push((mb, assembly, (target - q) as f32));
+    for (i, a) in targets {
+        q[i] = a;
     }
-    for tree in &robot.trees {
-        let Some(id) = phys
-            .multibody_joints
-            .rigid_body_link(robot.links[tree.root].handle)
-            .map(|l| l.multibody)
-        else {
-            continue;
-        };
-        if let Some(mb) = phys.multibody_joints.get_multibody_mut(id) {
-            let mut v = vec![0.0f32; mb.ndofs()];
-            for &(_, a, dq) in disp.iter().filter(|(m, _, _)| *m == id) {
-                if let Some(slot) = v.get_mut(a) {
-                    *slot += dq;
+    let mut root = robot.torso_pose(d);
+    if let Some(t) = torso {
+        root.rotation = t;
+    }
+    let mut poses = vec![Isometry3::identity(); robot.links.len()];
+    for &(link, joint) in &robot.tree {
+        poses[link] = match joint {
+            None => root,
+            Some(ji) => {
+                let info = &robot.joints[ji];
+                let mut qj = [0.0; 2];
+                for (k, &di) in info.dofs.iter().enumerate().take(2) {
+                    qj[k] = q[di];
                 }
+                poses[info.parent] * joint_transform(robot, ji, qj)
             }
-            mb.apply_displacements(&v);
-        }
+        };
     }
-    let root = robot.links[robot.root].handle;
-    let mut pose = pose_from_r(phys.bodies[root].position());
-    if let Some(q) = torso {
-        pose.rotation = q;
+    for (link, pose) in robot.links.iter().zip(&poses) {
+        let b = d.body_mut(link.body);
+        b.set_pose(&pose32(pose));
+        b.stop();
+        d.enable(link.body);
     }
-    set_root_pose(phys, robot, pose);
     if standing {
-        seat(phys, robot);
+        seat(d, robot);
     }
     Ok(())
 }

@@ -1,42 +1,49 @@
-//! A built robot: its parts (links, DoFs, joints, perceptors), read-only queries on them
-//! (poses, joint state) and its removal. [`super::build`] makes one from a model.
+//! A built robot: its parts (links, colliders, DoFs, joints, perceptors) and read-only queries
+//! on them. [`super::build`] makes one from a model.
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
-use rapier3d::prelude::*;
 use smol_str::SmolStr;
 
-use super::convert::pose_from_r;
-use super::limbs::Tree;
+use spark_physics::collide::{Geom, Placed};
+use spark_physics::{Dynamics, Surface};
 
-/// One rigid body of a robot (a multibody link).
+/// One rigid body of a robot.
 pub(crate) struct Link {
-    /// Part name (`body`, `rthigh`, ...); virtual links get `NAME#ujoint` (a universal joint's
-    /// middle) or `NAME#root` (a limb's welded root, [`super::limbs`]).
+    /// Part name (`body`, `rthigh`, ...).
     pub(crate) name: String,
-    /// The rapier body.
-    pub(crate) handle: RigidBodyHandle,
+    /// The body in [`Dynamics`].
+    pub(crate) body: usize,
     /// SimSpark drag: force = −linear·v, torque = −angular·ω.
     pub(crate) drag: (f64, f64),
 }
 
-/// One motorised revolute degree of freedom.
+/// One collider of a robot.
+pub(crate) struct RobotCollider {
+    /// Index into [`Robot::links`].
+    pub(crate) link: usize,
+    pub(crate) geom: Geom,
+    /// Pose in the body's frame.
+    pub(crate) local: Isometry3<f64>,
+    pub(crate) surface: Surface,
+    /// The force resistance perceptor fed by this collider's contacts.
+    pub(crate) frp: Option<usize>,
+    /// `setName`, `addNotCollideWithColliderName`, `addSCFreezeJointEffName` (self-collision
+    /// rule, boxes only).
+    pub(crate) name: Option<String>,
+    pub(crate) not_collide_with: Vec<String>,
+    pub(crate) freeze: Vec<String>,
+}
+
+/// One motorised rotational degree of freedom: axis `axis` (0 or 1) of dynamics joint
+/// `joint`.
 pub(crate) struct Dof {
-    /// The moving link.
-    pub(crate) child: RigidBodyHandle,
-    /// Its parent link.
-    pub(crate) parent: RigidBodyHandle,
-    /// The hinge axis in the parent body's frame (unit).
-    pub(crate) axis_parent: Vector3<f64>,
-    /// Low stop, rad (−∞ without).
+    pub(crate) joint: usize,
+    pub(crate) axis: usize,
+    /// Stops, rad (±∞ without).
     pub(crate) lo: f64,
-    /// High stop, rad (+∞ without).
     pub(crate) hi: f64,
     /// Max motor speed, rad/s (+∞ without).
     pub(crate) max_speed: f64,
-    /// Max motor torque, N·m (ODE's default 0 without: the joint is limp).
-    pub(crate) fmax: f64,
-    /// Commanded velocity, rad/s (already clamped).
-    pub(crate) v_cmd: f64,
     /// Frozen by the self-collision rule: held at zero velocity, commands ignored.
     pub(crate) frozen: bool,
 }
@@ -67,10 +74,16 @@ pub(crate) struct JointInfo {
     pub(crate) kind: Kind,
     pub(crate) perceptor: Option<SmolStr>,
     pub(crate) effector: Option<String>,
-    /// `effector` packed by [`super::motor::name_key`] (0: none or too long), so the lookup
-    /// of every joint command every cycle compares one integer per joint instead of a string.
+    /// `effector` packed by [`super::motor::name_key`] (0: none or too long).
     pub(crate) effector_key: u64,
     pub(crate) dofs: Vec<usize>,
+    /// The parent link.
+    pub(crate) parent: usize,
+    /// Anchor and axes in the parent link's frame at build (for setting poses by angle).
+    pub(crate) anchor: Vector3<f64>,
+    pub(crate) axes: [Vector3<f64>; 2],
+    /// The child's pose in the parent's frame at zero angles.
+    pub(crate) rest: Isometry3<f64>,
 }
 
 /// One perceptor of the robot, in scene order.
@@ -82,17 +95,12 @@ pub(crate) enum SenseItem {
     Vision,
 }
 
-/// A force resistance perceptor and what it measured in the current cycle.
+/// A force resistance perceptor and what it measured (SimSpark's `ForceResistancePerceptor`).
 pub(crate) struct Frp {
     pub(crate) name: SmolStr,
     pub(crate) link: usize,
-    pub(crate) colliders: Vec<ColliderHandle>,
-    /// Σ force (world) over the cycle's substeps.
-    pub(crate) f_sum: Vector3<f64>,
-    /// Σ normal-force-weighted contact points (world).
-    pub(crate) p_sum: Vector3<f64>,
-    /// Σ normal force magnitudes.
-    pub(crate) w_sum: f64,
+    /// This step's contacts: (pre-step contact point, force on the foot), world frame.
+    pub(crate) touches: Vec<(Vector3<f64>, Vector3<f64>)>,
     /// Last reported contact point and force (foot frame).
     pub(crate) point: [f64; 3],
     pub(crate) force: [f64; 3],
@@ -100,104 +108,83 @@ pub(crate) struct Frp {
     pub(crate) present: bool,
 }
 
+/// The accelerometer's memory (SimSpark's `Accelerometer`: float velocity of the last sample).
+pub(crate) struct Accel {
+    pub(crate) link: usize,
+    pub(crate) last_vel: Vector3<f32>,
+    /// The value reported now, torso frame, m/s².
+    pub(crate) value: [f64; 3],
+}
+
 /// A robot in the world.
 pub(crate) struct Robot {
-    pub(crate) group_bit: u32,
     /// Index in `links` of the root (torso).
     pub(crate) root: usize,
     pub(crate) links: Vec<Link>,
-    pub(crate) colliders: Vec<ColliderHandle>,
+    pub(crate) colliders: Vec<RobotCollider>,
     pub(crate) dofs: Vec<Dof>,
     pub(crate) joints: Vec<JointInfo>,
     pub(crate) items: Vec<SenseItem>,
     pub(crate) frps: Vec<Frp>,
-    /// Box colliders for the self-collision rule.
-    pub(crate) sc_boxes: Vec<super::selfcol::ScBox>,
+    pub(crate) acc: Accel,
     /// The torso's orientation in the model (its "upright").
     pub(crate) root_rot0: UnitQuaternion<f64>,
-    /// The link whose acceleration ACC reports (the accelerometer's body).
-    pub(crate) acc_link: usize,
-    /// Its COM velocity at the end of the previous cycle (world).
-    pub(crate) prev_linvel: Vector3<f64>,
-    /// Accelerometer value of the last cycle and of the one before (torso frame).
-    pub(crate) acc: [f64; 3],
-    pub(crate) acc_prev: [f64; 3],
-    /// The robot's multibodies, the torso's first, then the limbs' in tree order (a parent's
-    /// before its children's).
-    pub(crate) trees: Vec<Tree>,
-    /// Per-DoF (multibody, assembly id, damping) of the current substep; reused by the motor
-    /// update.
-    pub(crate) damping_scratch: Vec<(MultibodyIndex, usize, f64)>,
+    /// Links in an order where each parent comes before its children, with the joint that
+    /// connects it to its parent (`None` for the root).
+    pub(crate) tree: Vec<(usize, Option<usize>)>,
 }
 
 impl Robot {
     /// The torso's world pose.
-    pub(crate) fn torso_pose(&self, phys: &PhysicsWorld) -> Isometry3<f64> {
-        pose_from_r(phys.bodies[self.links[self.root].handle].position())
+    pub(crate) fn torso_pose(&self, d: &Dynamics) -> Isometry3<f64> {
+        d.body(self.links[self.root].body).pose()
     }
 
     /// A body's world pose by part name.
-    pub(crate) fn body_pose(&self, phys: &PhysicsWorld, part: &str) -> Option<Isometry3<f64>> {
+    pub(crate) fn body_pose(&self, d: &Dynamics, part: &str) -> Option<Isometry3<f64>> {
         let l = self.links.iter().find(|l| l.name == part)?;
-        Some(pose_from_r(phys.bodies[l.handle].position()))
+        Some(d.body(l.body).pose())
     }
 
-    /// Part names in model order (virtual links last).
+    /// Part names in model order.
     pub(crate) fn body_names(&self) -> Vec<String> {
         self.links.iter().map(|l| l.name.clone()).collect()
     }
 
-    /// Lowest world z of any collider, from the bodies' current poses.
-    pub(crate) fn lowest_point(&self, phys: &PhysicsWorld) -> f64 {
-        let mut z = f64::INFINITY;
-        for &h in &self.colliders {
-            let Some(c) = phys.colliders.get(h) else {
-                continue;
-            };
-            let (Some(parent), Some(local)) = (c.parent(), c.position_wrt_parent()) else {
-                continue;
-            };
-            let pose = *phys.bodies[parent].position() * *local;
-            z = z.min(c.shape().compute_aabb(&pose).mins.z as f64);
+    /// A collider at its current world pose.
+    pub(crate) fn placed(&self, d: &Dynamics, c: &RobotCollider) -> Placed {
+        let b = d.body(self.links[c.link].body);
+        Placed {
+            geom: c.geom,
+            pos: b.pos + b.rot * c.local.translation.vector,
+            rot: b.rot * c.local.rotation.to_rotation_matrix().into_inner(),
         }
-        z
     }
 
-    /// The multibody a DoF belongs to and its index among that multibody's DoFs.
-    pub(crate) fn dof_slot(phys: &PhysicsWorld, dof: &Dof) -> Option<(MultibodyIndex, usize)> {
-        let link = phys.multibody_joints.rigid_body_link(dof.child)?;
-        let mb = phys.multibody_joints.get_multibody(link.multibody)?;
-        Some((link.multibody, mb.link(link.id)?.assembly_id()))
+    /// Lowest world z of any collider, from the bodies' current poses.
+    pub(crate) fn lowest_point(&self, d: &Dynamics) -> f64 {
+        self.colliders
+            .iter()
+            .map(|c| self.placed(d, c).aabb().0.z)
+            .fold(f64::INFINITY, f64::min)
     }
 
-    /// Current angle and rate of a DoF (rad, rad/s).
-    pub(crate) fn dof_state(phys: &PhysicsWorld, dof: &Dof) -> (f64, f64) {
-        let Some(id) = phys.multibody_joints.rigid_body_link(dof.child) else {
-            return (0.0, 0.0);
-        };
-        let Some(mb) = phys.multibody_joints.get_multibody(id.multibody) else {
-            return (0.0, 0.0);
-        };
-        let Some(link) = mb.link(id.id) else {
-            return (0.0, 0.0);
-        };
-        let q = link.joint().coords()[3] as f64;
-        let qd = mb.joint_velocity(link).get(0).copied().unwrap_or(0.0) as f64;
-        (q, qd)
+    /// The robot's bounding box (all colliders).
+    pub(crate) fn aabb(&self, d: &Dynamics) -> (Vector3<f64>, Vector3<f64>) {
+        let mut lo = Vector3::repeat(f64::INFINITY);
+        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+        for c in &self.colliders {
+            let (a, b) = self.placed(d, c).aabb();
+            lo = lo.inf(&a);
+            hi = hi.sup(&b);
+        }
+        (lo, hi)
     }
 
-    /// Removes every body (with its colliders and joints).
-    pub(crate) fn remove_from(self, phys: &mut PhysicsWorld) {
+    /// Removes every body (and with them their joints).
+    pub(crate) fn remove_from(&self, d: &mut Dynamics) {
         for l in self.links.iter().rev() {
-            phys.bodies.remove(
-                l.handle,
-                &mut phys.islands,
-                &mut phys.colliders,
-                &mut phys.impulse_joints,
-                &mut phys.multibody_joints,
-                &mut phys.soft_bodies,
-                true,
-            );
+            d.remove_body(l.body);
         }
     }
 }

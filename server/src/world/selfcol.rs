@@ -2,36 +2,22 @@
 //! overlapping by more than a tolerance, excluding the pairs the model marks "no collide";
 //! and the joint freeze the referee answers it with.
 //!
-//! Physics has no self-collision (each robot's colliders share one collision-group bit), so
-//! this is a geometric query on the colliders' current poses, after a cheap bounding-box
-//! test: a penetration deeper than the tolerance needs the boxes' world-axis bounds to
-//! overlap by more than it on every axis.
+//! Physics has no self-collision (a robot's parts are never paired), so this is a geometric
+//! query on the colliders' current poses, after a cheap bounding-box test: a penetration
+//! deeper than the tolerance needs the boxes' world-axis bounds to overlap by more than it on
+//! every axis.
 
-use rapier3d::parry::query;
-use rapier3d::prelude::*;
-
+use super::robot::RobotCollider;
 use super::{RobotId, World};
+use spark_physics::collide::{self, Geom};
 
-/// One box collider of a robot, as the self-collision rule needs it.
-pub(crate) struct ScBox {
-    pub(crate) handle: ColliderHandle,
-    /// `setName` of the collider.
-    pub(crate) name: Option<String>,
-    /// Colliders it may overlap (`addNotCollideWithColliderName`).
-    pub(crate) not_collide_with: Vec<String>,
-    /// Joint effectors frozen when it collides (`addSCFreezeJointEffName`).
-    pub(crate) freeze: Vec<String>,
-}
-
-impl ScBox {
-    fn may_touch(&self, other: &ScBox) -> bool {
-        let listed = |a: &ScBox, b: &ScBox| {
-            b.name
-                .as_ref()
-                .is_some_and(|n| a.not_collide_with.iter().any(|x| x == n))
-        };
-        !listed(self, other) && !listed(other, self)
-    }
+fn may_touch(a: &RobotCollider, b: &RobotCollider) -> bool {
+    let listed = |x: &RobotCollider, y: &RobotCollider| {
+        y.name
+            .as_ref()
+            .is_some_and(|n| x.not_collide_with.iter().any(|c| c == n))
+    };
+    !listed(a, b) && !listed(b, a)
 }
 
 impl World {
@@ -42,30 +28,30 @@ impl World {
         let Some(robot) = self.robots.get(&id) else {
             return Vec::new();
         };
-        let tol = tolerance as f32;
-        // Poses from the bodies (a collider's own pose follows its body only at the next step).
-        let boxes: Vec<(&ScBox, &Collider, Pose, Aabb)> = robot
-            .sc_boxes
+        let boxes: Vec<_> = robot
+            .colliders
             .iter()
-            .filter_map(|b| {
-                let c = self.phys.colliders.get(b.handle)?;
-                let pose =
-                    *self.phys.bodies.get(c.parent()?)?.position() * *c.position_wrt_parent()?;
-                Some((b, c, pose, c.shape().compute_aabb(&pose)))
+            .filter(|c| matches!(c.geom, Geom::Box(_)))
+            .map(|c| {
+                let p = robot.placed(&self.dynamics, c);
+                (c, p, p.aabb())
             })
             .collect();
         let mut out = Vec::new();
-        for (i, (a, ca, pa, ba)) in boxes.iter().enumerate() {
-            for (b, cb, pb, bb) in &boxes[i + 1..] {
-                let overlap = ba.maxs.min(bb.maxs) - ba.mins.max(bb.mins);
-                if overlap.x <= tol || overlap.y <= tol || overlap.z <= tol || !a.may_touch(b) {
+        let mut pts = Vec::new();
+        for (i, (a, pa, ba)) in boxes.iter().enumerate() {
+            for (b, pb, bb) in &boxes[i + 1..] {
+                let overlap = ba.1.inf(&bb.1) - ba.0.sup(&bb.0);
+                if overlap.x <= tolerance
+                    || overlap.y <= tolerance
+                    || overlap.z <= tolerance
+                    || !may_touch(a, b)
+                {
                     continue;
                 }
-                let deep = query::contact(pa, ca.shape(), pb, cb.shape(), 0.0)
-                    .ok()
-                    .flatten()
-                    .is_some_and(|c| -c.dist > tol);
-                if deep {
+                pts.clear();
+                collide::generic(pa, pb, &mut pts);
+                if pts.iter().any(|p| p.depth > tolerance) {
                     let mut names = a.freeze.clone();
                     names.extend(b.freeze.iter().filter(|n| !a.freeze.contains(n)).cloned());
                     out.push(names);
@@ -93,7 +79,7 @@ impl World {
                 let dof = &mut robot.dofs[d];
                 dof.frozen = frozen;
                 if frozen {
-                    dof.v_cmd = 0.0;
+                    super::motor::set_velocity(&mut self.dynamics, dof.joint, dof.axis, 0.0);
                 }
             }
         }

@@ -1,35 +1,42 @@
-//! Perceptor readout (§2.2): GYR, ACC, HJ/UJ, FRP in the model's scene pre-order.
+//! Perceptor readout (§2.2): GYR, ACC, HJ/UJ, FRP in the model's scene pre-order, computed as
+//! SimSpark's perceptors compute them (in `float`, from the ODE state).
 //!
 //! The order is not hard-coded: the builder sorts the model's perceptors by scene node, which
 //! for the Nao gives SimSpark's GYR, ACC, hj1, hj2, [See], raj1..4, laj1..4, rlj1..5, FRP rf,
 //! rlj6, [FRP rf1, rlj7], llj1..5, FRP lf, llj6, [FRP lf1, llj7].
 
-use nalgebra::Vector3;
-use rapier3d::prelude::*;
+use nalgebra::{Matrix3, Vector3};
 use spark_protocol::agent::{ForceResistance, HingeJoint, Percept, UniversalJoint, Vector3Sensor};
 
-use super::convert::{pose_from_r, vec_from_r};
 use super::robot::{Kind, Robot, SenseItem};
-use super::{GRAVITY_Z, RobotSense, contact};
+use super::{GRAVITY_Z, RobotSense};
+use spark_physics::Dynamics;
+
+fn m32(m: &Matrix3<f64>) -> Matrix3<f32> {
+    m.map(|v| v as f32)
+}
+
+fn to64(v: Vector3<f32>) -> [f64; 3] {
+    [f64::from(v.x), f64::from(v.y), f64::from(v.z)]
+}
 
 /// The robot's percepts after the last step.
-pub(crate) fn sense(phys: &PhysicsWorld, robot: &Robot) -> RobotSense {
+pub(crate) fn sense(d: &Dynamics, robot: &Robot) -> RobotSense {
     let mut percepts = Vec::with_capacity(robot.items.len());
     let mut vision_slot = None;
     for item in &robot.items {
         match item {
             SenseItem::Gyro { name, link } => {
-                let rb = &phys.bodies[robot.links[*link].handle];
-                let rot = pose_from_r(rb.position()).rotation;
-                let w = rot.inverse() * vec_from_r(rb.angvel());
+                let b = d.body(robot.links[*link].body);
+                let w = m32(&b.rot).transpose() * b.ang_vel.map(|v| v as f32);
                 percepts.push(Percept::Gyro(Vector3Sensor {
                     name: name.clone(),
-                    value: [w.x, w.y, w.z].map(f64::to_degrees),
+                    value: to64(w).map(f64::to_degrees),
                 }));
             }
             SenseItem::Acc { name, .. } => percepts.push(Percept::Accelerometer(Vector3Sensor {
                 name: name.clone(),
-                value: robot.acc,
+                value: robot.acc.value,
             })),
             SenseItem::Joint(j) => {
                 let joint = &robot.joints[*j];
@@ -40,7 +47,10 @@ pub(crate) fn sense(phys: &PhysicsWorld, robot: &Robot) -> RobotSense {
                     joint
                         .dofs
                         .get(k)
-                        .map(|&d| Robot::dof_state(phys, &robot.dofs[d]).0.to_degrees())
+                        .map(|&i| {
+                            let dof = &robot.dofs[i];
+                            f64::from(d.joint_angle(dof.joint, dof.axis).to_degrees() as f32)
+                        })
                         .unwrap_or(0.0)
                 };
                 match joint.kind {
@@ -74,39 +84,68 @@ pub(crate) fn sense(phys: &PhysicsWorld, robot: &Robot) -> RobotSense {
     RobotSense {
         vision_slot: vision_slot.unwrap_or(percepts.len()),
         percepts,
-        torso: robot.torso_pose(phys),
+        torso: robot.torso_pose(d),
     }
 }
 
 impl Robot {
-    /// Clears what a cycle accumulates.
-    pub(crate) fn begin_cycle(&mut self) {
+    /// SimSpark's accelerometer sample: `R⁻¹ ((v − v_last)/dt − g)` in `float`, with the
+    /// body's velocity and orientation now.
+    pub(crate) fn sample_acc(&mut self, d: &Dynamics, dt: f64) {
+        let b = d.body(self.links[self.acc.link].body);
+        let vel = b.lin_vel.map(|v| v as f32);
+        let g = Vector3::new(0.0, 0.0, GRAVITY_Z as f32);
+        let a = (vel - self.acc.last_vel) / dt as f32 - g;
+        self.acc.last_vel = vel;
+        self.acc.value = to64(m32(&b.rot).transpose() * a);
+    }
+
+    /// The accelerometer after a teleport in exact timing: the velocity history restarts at
+    /// the (zero) velocity now, so the next sample is that step's acceleration alone.
+    pub(crate) fn restart_acc(&mut self, d: &Dynamics) {
+        let b = d.body(self.links[self.acc.link].body);
+        self.acc.last_vel = b.lin_vel.map(|v| v as f32);
+        self.acc.value = [0.0, 0.0, -GRAVITY_Z];
+    }
+
+    /// Clears the force resistance perceptors' contacts before a step (SimSpark clears them in
+    /// pre-physics).
+    pub(crate) fn clear_touches(&mut self) {
         for frp in &mut self.frps {
-            frp.f_sum = Vector3::zeros();
-            frp.p_sum = Vector3::zeros();
-            frp.w_sum = 0.0;
+            frp.touches.clear();
         }
     }
 
-    /// Finishes a cycle of `dt` seconds in `substeps` steps: FRP values and the accelerometer,
-    /// (v − v_prev)/dt − g in the sensor body's frame (reported one cycle late if `lag`).
-    pub(crate) fn end_cycle(&mut self, phys: &PhysicsWorld, dt: f64, substeps: usize, lag: bool) {
-        contact::finish_frp(phys, self, substeps);
-        let rb = &phys.bodies[self.links[self.acc_link].handle];
-        let v = vec_from_r(rb.linvel());
-        let a = (v - self.prev_linvel) / dt - Vector3::new(0.0, 0.0, GRAVITY_Z);
-        let a = pose_from_r(rb.position()).rotation.inverse() * a;
-        let new = [a.x, a.y, a.z];
-        self.acc = if lag { self.acc_prev } else { new };
-        self.acc_prev = new;
-        self.prev_linvel = v;
-    }
-
-    /// Forget motion history after a teleport: the accelerometer reads rest, FRP nothing.
-    pub(crate) fn reset_history(&mut self) {
-        self.prev_linvel = Vector3::zeros();
-        let rest = [0.0, 0.0, -GRAVITY_Z];
-        self.acc = rest;
-        self.acc_prev = rest;
+    /// SimSpark's `ForceResistancePerceptor::Percept` after a step: no contact → no FRP;
+    /// otherwise the summed force on the foot and the contact points weighted by each force's
+    /// magnitude, in the foot's frame after the step, summed in `float`; a zero sum repeats
+    /// the previous values.
+    pub(crate) fn finish_frp(&mut self, d: &Dynamics) {
+        for frp in &mut self.frps {
+            if frp.touches.is_empty() {
+                frp.present = false;
+                frp.point = [0.0; 3];
+                frp.force = [0.0; 3];
+                continue;
+            }
+            frp.present = true;
+            let mut force = Vector3::<f32>::zeros();
+            let mut center = Vector3::<f32>::zeros();
+            let mut sum = 0.0f32;
+            for (pos, f) in frp.touches.iter().rev() {
+                let f = f.map(|v| v as f32);
+                let len = f.norm();
+                force += f;
+                center += pos.map(|v| v as f32) * len;
+                sum += len;
+            }
+            if sum != 0.0 {
+                let b = d.body(self.links[frp.link].body);
+                let rt = m32(&b.rot).transpose();
+                let c = rt * (center / sum - b.pos.map(|v| v as f32));
+                frp.point = to64(c);
+                frp.force = to64(rt * force);
+            }
+        }
     }
 }

@@ -26,6 +26,18 @@ impl Game {
             .map(|p| (index(p.side) as u8, p.unum))
             .collect();
         self.frozen.joints.retain(|k, _| live.contains(k));
+        if self.paused() {
+            // SimSpark re-enables every frozen effector and forgets the timers while the game
+            // is paused (`UpdateSelfCollisions(reset)`).
+            for p in players {
+                let key = (index(p.side) as u8, p.unum);
+                if let Some(joints) = self.frozen.joints.remove(&key) {
+                    let names: Vec<String> = joints.into_keys().collect();
+                    world.freeze_joints(p.robot, &names, false);
+                }
+            }
+            return;
+        }
         for p in players {
             let key = (index(p.side) as u8, p.unum);
             let Some(joints) = self.frozen.joints.get_mut(&key) else {
@@ -46,7 +58,7 @@ impl Game {
             }
             joints.retain(|_, (until, again)| *until > 0.0 || now < *again);
         }
-        if self.paused() || !self.rules.foul_on_self_collisions {
+        if !self.rules.foul_on_self_collisions {
             return;
         }
         let (frozen_for, thaw_for) = (

@@ -175,7 +175,7 @@ fn angle(world: &World, id: crate::world::RobotId, name: &str) -> f64 {
 }
 
 #[test]
-fn crossed_legs_freeze_the_leg_joints_for_a_second() {
+fn an_arm_in_the_torso_freezes_the_arm_joints_for_a_second() {
     let mut world = World::new(WorldConfig::default());
     let model = nao();
     let id = world.spawn_robot(&model, -5.0, 0.0, -90.0).unwrap();
@@ -189,9 +189,15 @@ fn crossed_legs_freeze_the_leg_joints_for_a_second() {
     game.trainer_play_mode(&mut world, PlayMode::PlayOn);
     run(&mut game, &mut world, &players, 5);
     assert!(game.recent_fouls().is_empty());
-    // Knock-kneed to a degree inside the hip rolls' stops (at a stop the range guard would
-    // ignore the command after the thaw, as SimSpark does): the legs overlap by more than 4 cm.
-    let pose = [("llj2", -24f64.to_radians()), ("rlj2", 24f64.to_radians())];
+    // The right lower arm turned into the torso, no box axis parallel to another (SimSpark's
+    // test never finds boxes with parallel axes colliding, so knock knees from the hip rolls
+    // alone do not count), every joint inside its stops (at a stop the range guard would
+    // ignore the command after the thaw, as SimSpark does).
+    let pose = [
+        ("raj1", -70f64.to_radians()),
+        ("raj3", -45f64.to_radians()),
+        ("raj4", 60f64.to_radians()),
+    ];
     world.set_joint_angles(id, &pose, false).unwrap();
     assert!(!world.self_collisions(id, 0.04).is_empty());
     game.update(&mut world, &players, 0.02);
@@ -201,17 +207,17 @@ fn crossed_legs_freeze_the_leg_joints_for_a_second() {
         fouls[0].kind,
         spark_protocol::monitor::FoulType::SelfCollision
     );
-    // How far llj2 turns in `n` cycles commanded at 2 rad/s.
+    // How far raj1 turns in `n` cycles commanded at 2 rad/s.
     let push = |world: &mut World, game: &mut Game, n: usize| {
-        let start = angle(world, id, "llj2");
+        let start = angle(world, id, "raj1");
         for _ in 0..n {
-            world.set_hinge_velocity(id, "lle2", 2.0).unwrap();
+            world.set_hinge_velocity(id, "rae1", 2.0).unwrap();
             world.step();
             game.update(world, &players, 0.02);
         }
-        angle(world, id, "llj2") - start
+        angle(world, id, "raj1") - start
     };
-    // Frozen: commands to the legs are ignored.
+    // Frozen: commands to the arm are ignored.
     let held = push(&mut world, &mut game, 20);
     assert!(held.abs() < 2.0, "frozen, moved {held} deg");
     // Thawed after 1 s: the joint follows its command again.

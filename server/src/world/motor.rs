@@ -97,6 +97,8 @@ fn command_dof(d: &mut Dynamics, robot: &mut Robot, i: usize, v: f64, guard: boo
     }
     if guard {
         let q = d.joint_angle(joint, axis);
+        // Strictly inside: replays of SimSpark's walks disagree within 0.3 s with an
+        // inclusive test, one that only blocks pushing into the stop, or no guard.
         if q.is_nan() || q <= dof.lo || q >= dof.hi {
             tracing::trace!(effector = eff, q, "range guard: command at a stop ignored");
             return;

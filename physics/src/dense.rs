@@ -1,8 +1,8 @@
 //! The constraint solve as ODE's `dWorldStep` writes it, with dense matrices: `A = J M⁻¹ Jᵀ +
 //! cfm/h`, `b = c/h − J (v/h + M⁻¹ f)`, and `A λ = b + w` with the boxed complementarity
-//! conditions. Used for islands whose constraint graph has a loop (robots touching each other
-//! at two places, a ball between two feet) and, in tests, as the reference the tree solver is
-//! checked against. Its cost grows with the cube of the island's row count.
+//! conditions. The reference the tree solver is checked against in tests, and its fallback
+//! should a pivot block lose definiteness to rounding. Its cost grows with the cube of the
+//! island's row count.
 
 use super::body::Body;
 use super::linalg::{cholesky, cholesky_solve};

@@ -14,8 +14,8 @@
 //! * [`contact`]: the contact joint's rows and SimSpark's surface mixing;
 //! * [`solve`] (with [`tree`], [`dense`]): the boxed LCP `A λ = b + w` with
 //!   `A = J M⁻¹ Jᵀ + cfm/h`, solved exactly (every row has a positive CFM, so the solution is
-//!   unique and equals what ODE's Dantzig solver finds, up to rounding); in linear time for the
-//!   usual island, a robot on the ground;
+//!   unique and equals what ODE's Dantzig solver finds, up to rounding), in time linear in the
+//!   island's size;
 //! * this file: the step itself (auto-disable, islands, loads, rows, solve, integration) as
 //!   `dxProcessIslands` and `dInternalStepIsland` order it.
 //!
@@ -111,7 +111,7 @@ pub struct StepStats {
     pub rows: usize,
     /// Active-set rounds summed over the islands.
     pub rounds: usize,
-    /// Islands solved densely (constraint loops).
+    /// Islands solved densely (the tree's pivots failed).
     pub dense_islands: usize,
     /// Islands whose active set did not converge.
     pub unconverged: usize,

@@ -1,6 +1,5 @@
-//! Small dense kernels on row-major slices: Cholesky factorisation and solves, used by both
-//! constraint solvers. Sizes are a few dozen at most (tree blocks) or a few hundred (the dense
-//! fallback), so plain loops serve.
+//! Dense Cholesky factorisation and solve on row-major slices, for the dense fallback solver
+//! (a few hundred rows at most, so plain loops serve).
 
 /// In-place Cholesky factorisation `A = L Lᵀ` of the symmetric positive definite `n×n` matrix
 /// in `a` (row-major; only the lower triangle is read, L is written there). `false` if a pivot
@@ -46,39 +45,6 @@ pub(crate) fn cholesky_solve(l: &[f64], n: usize, x: &mut [f64]) {
     }
 }
 
-/// Solves with the factor for each of the `cols` columns of the `n×cols` row-major matrix `b`
-/// in place (`b` becomes `A⁻¹ b`).
-pub(crate) fn cholesky_solve_columns(l: &[f64], n: usize, b: &mut [f64], cols: usize) {
-    for i in 0..n {
-        for k in 0..i {
-            let lik = l[i * n + k];
-            if lik != 0.0 {
-                for c in 0..cols {
-                    b[i * cols + c] -= lik * b[k * cols + c];
-                }
-            }
-        }
-        let inv = 1.0 / l[i * n + i];
-        for c in 0..cols {
-            b[i * cols + c] *= inv;
-        }
-    }
-    for i in (0..n).rev() {
-        for k in i + 1..n {
-            let lki = l[k * n + i];
-            if lki != 0.0 {
-                for c in 0..cols {
-                    b[i * cols + c] -= lki * b[k * cols + c];
-                }
-            }
-        }
-        let inv = 1.0 / l[i * n + i];
-        for c in 0..cols {
-            b[i * cols + c] *= inv;
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -105,15 +71,6 @@ mod tests {
         for i in 0..n {
             let ax: f64 = (0..n).map(|j| a[i * n + j] * x[j]).sum();
             assert!((ax - rhs[i]).abs() < 1e-10);
-        }
-        let mut cols = vec![0.0; n * 2];
-        for i in 0..n {
-            cols[i * 2] = rhs[i];
-            cols[i * 2 + 1] = 1.0;
-        }
-        cholesky_solve_columns(&l, n, &mut cols, 2);
-        for i in 0..n {
-            assert!((cols[i * 2] - x[i]).abs() < 1e-12);
         }
         let mut bad = vec![1.0, 2.0, 2.0, 1.0];
         assert!(!cholesky(&mut bad, 2));

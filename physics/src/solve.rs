@@ -28,7 +28,7 @@ const W_TOL: f64 = 1e-11;
 pub struct SolveStats {
     /// Active-set rounds (factorisations).
     pub rounds: usize,
-    /// Whether the island needed the dense solver (its constraint graph has a loop).
+    /// Whether the island needed the dense solver (a pivot block was not definite).
     pub dense: bool,
     /// Whether the active set converged.
     pub converged: bool,

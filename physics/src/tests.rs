@@ -286,3 +286,82 @@ fn a_still_body_on_the_ground_falls_asleep_and_a_push_wakes_it() {
     d.step(0.02, &[c]);
     assert!(d.body(b).enabled);
 }
+
+#[test]
+fn loops_are_cut_and_coupled_back_as_the_dense_solve_has_them() {
+    // Two hanging chains pressed together at two body pairs: the island's graph has a loop,
+    // which the tree solver cuts and couples back by a Schur complement.
+    let build = || {
+        let (mut d, a, ja) = chain(5, 0.6);
+        let mut b = Vec::new();
+        for i in 0..5 {
+            let z = 1.0 - 0.1 * i as f64 - 0.05;
+            let body =
+                d.add_body(Body::new(&at(0.05, 0.0, z), boxy(0.25, [0.03, 0.04, 0.1])).unwrap());
+            let parent = b.last().copied();
+            let axis = if i % 2 == 0 {
+                Vector3::x()
+            } else {
+                Vector3::y()
+            };
+            let j = Joint::hinge(
+                d.bodies(),
+                body,
+                parent,
+                &Vector3::new(0.05, 0.0, z + 0.05),
+                &axis,
+                motor(0.6, 0.0),
+            );
+            let j = d.add_joint(j);
+            d.joint_mut(j).limots_mut()[0].vel = [-3.0, 2.0, -4.0, 1.0, 5.0][i];
+            b.push(body);
+        }
+        for (i, &j) in ja.iter().enumerate() {
+            d.joint_mut(j).limots_mut()[0].vel = [3.0, -2.0, 4.0, -1.0, -5.0][i];
+        }
+        (d, a, b)
+    };
+    let surface = Surface {
+        soft_erp: Some(0.6),
+        soft_cfm: Some(1e-4),
+        slip: Some(5e-3),
+        ..Surface::default()
+    };
+    let contacts = |d: &Dynamics, a: &[usize], b: &[usize]| -> Vec<Contact> {
+        [3, 4]
+            .iter()
+            .map(|&k| {
+                let (pa, pb) = (d.body(a[k]).pos, d.body(b[k]).pos);
+                Contact {
+                    pos: (pa + pb) * 0.5,
+                    normal: (pa - pb).try_normalize(1e-12).unwrap_or(-Vector3::x()),
+                    depth: 0.002,
+                    b1: a[k],
+                    b2: Some(b[k]),
+                    surface,
+                }
+            })
+            .collect()
+    };
+    let (mut tree, ta, tb) = build();
+    let (mut dense, da, db) = build();
+    dense.force_dense(true);
+    for step in 0..40 {
+        let ct = contacts(&tree, &ta, &tb);
+        let cd = contacts(&dense, &da, &db);
+        tree.step(0.02, &ct);
+        dense.step(0.02, &cd);
+        assert_eq!(tree.stats().islands, 1, "one island");
+        assert_eq!(
+            tree.stats().dense_islands,
+            0,
+            "step {step}: solved by the tree"
+        );
+        assert_eq!(tree.stats().unconverged + dense.stats().unconverged, 0);
+        for (&x, &y) in ta.iter().chain(&tb).zip(da.iter().chain(&db)) {
+            let (x, y) = (tree.body(x), dense.body(y));
+            let dv = (x.lin_vel - y.lin_vel).norm() + (x.ang_vel - y.ang_vel).norm();
+            assert!(dv < 1e-7, "step {step}: velocities differ by {dv}");
+        }
+    }
+}

@@ -1,6 +1,7 @@
-//! The exact constraint solve for an island whose bodies and constraints form a tree (a robot
-//! standing on the static ground: its joints are a tree and every ground contact hangs off one
-//! body), in time linear in the number of bodies.
+//! The exact constraint solve of an island in time linear in its size: a robot's joints form
+//! a tree and every ground contact hangs off one body, so the system is solved on a spanning
+//! tree, and the few constraints that close loops (robots touching each other at several
+//! places, a ball between two feet) are coupled back by a small Schur complement.
 //!
 //! The step's equations for the new velocities `u` and the row impulses `μ = h·λ` are the
 //! symmetric quasi-definite system
@@ -15,10 +16,13 @@
 //! each of its bodies; when that graph is a tree, eliminating nodes from the leaves to the root
 //! (Baraff, "Linear-time dynamics using Lagrange multipliers", 1996) creates no fill-in and
 //! every pivot block is definite (bodies positive, constraints negative). Rows held at a force
-//! bound by the active set are moved to the right-hand side.
+//! bound by the active set are moved to the right-hand side. For the cut rows `B`, the tree's
+//! response `W = K⁻¹ Bᵀ` (one substitution per row) gives the Schur complement
+//! `B W + cfm/h`, a dense system of their size only.
+
+use nalgebra::{Cholesky, Matrix6, Vector6};
 
 use super::body::Body;
-use super::linalg::{cholesky, cholesky_solve, cholesky_solve_columns};
 use super::rows::{RowSet, Status};
 
 /// A node of the elimination tree.
@@ -38,31 +42,40 @@ pub(crate) struct TreeSolver {
     /// Children of each node, CSR.
     child_start: Vec<usize>,
     children: Vec<usize>,
-    dim: Vec<usize>,
-    /// Offsets of each node's D block, G block and vectors.
-    d_off: Vec<usize>,
-    g_off: Vec<usize>,
-    v_off: Vec<usize>,
-    d: Vec<f64>,
-    g: Vec<f64>,
-    y: Vec<f64>,
-    x: Vec<f64>,
-    /// For constraint nodes: the free rows (global indices) and their Jacobians, b1 then b2.
-    free_start: Vec<usize>,
-    free_rows: Vec<usize>,
-    jac: Vec<f64>,
     /// The node of each island-local body and constraint.
     body_node: Vec<usize>,
     con_node: Vec<usize>,
     /// Body-to-constraint adjacency (CSR over island-local bodies).
     adj_start: Vec<usize>,
     adj: Vec<usize>,
-    /// Per island-local body: `M v + h f` plus the clamped rows' impulses.
-    rhs_body: Vec<[f64; 6]>,
-    /// Per island-local body: the 6×6 mass matrix (row-major).
-    mass: Vec<[f64; 36]>,
     seen_con: Vec<bool>,
     seen_body: Vec<bool>,
+    /// Island-local constraints left out of the tree (they close loops).
+    cut: Vec<usize>,
+    /// Free rows of the cut constraints this round: (row, first body's node, second body's
+    /// node), their responses `K⁻¹ Bᵀ` per node, and the Schur complement and its right side.
+    cut_rows: Vec<(usize, Option<usize>, Option<usize>)>,
+    cut_resp: Vec<Vec<Vector6<f64>>>,
+    schur: Vec<f64>,
+    schur_rhs: Vec<f64>,
+    /// Scratch right-hand side per node.
+    scratch: Vec<Vector6<f64>>,
+    /// Per island-local body: the mass matrix and `M v + h f`.
+    mass: Vec<Matrix6<f64>>,
+    rhs_body: Vec<Vector6<f64>>,
+    /// Per island-local body: its momentum plus the clamped rows' impulses.
+    rhs: Vec<Vector6<f64>>,
+    /// Per node: the diagonal block, the right-hand side, for constraints the free rows'
+    /// Jacobians (first body, second body) and row indices (`usize::MAX` = padding).
+    k_nn: Vec<Matrix6<f64>>,
+    b_n: Vec<Vector6<f64>>,
+    jac: Vec<(Matrix6<f64>, Matrix6<f64>)>,
+    free_rows: Vec<[usize; 6]>,
+    /// Per node: D⁻¹, G = D⁻¹ K_{n,parent}, the forward and the final solution.
+    dinv: Vec<Matrix6<f64>>,
+    g: Vec<Matrix6<f64>>,
+    y: Vec<Vector6<f64>>,
+    x: Vec<Vector6<f64>>,
 }
 
 /// The island handed to a solver: which bodies and constraints, with the map from world body
@@ -85,7 +98,10 @@ impl IslandView<'_> {
 }
 
 impl TreeSolver {
-    /// Builds the elimination tree; `false` if the island's graph has a loop.
+    /// Builds the elimination tree: a spanning tree of the island's graph, breadth first from
+    /// body 0; constraints that would close a loop (robots touching at two places) are cut
+    /// out and coupled back by a Schur complement in [`TreeSolver::solve`]. `false` if the
+    /// island is not connected.
     pub(crate) fn build(&mut self, island: &IslandView<'_>, set: &RowSet) -> bool {
         let nb = island.bodies.len();
         let nc = island.constraints.len();
@@ -126,6 +142,7 @@ impl TreeSolver {
         self.seen_body.resize(nb, false);
         self.seen_con.clear();
         self.seen_con.resize(nc, false);
+        self.cut.clear();
         if nb == 0 {
             return true;
         }
@@ -144,6 +161,20 @@ impl TreeSolver {
                             continue;
                         }
                         self.seen_con[k] = true;
+                        // The constraint's other body, if it has one: claimed now, so that a
+                        // second path to it (a loop) is found at once and cut.
+                        let c = &set.constraints[island.constraints[k]];
+                        let other = [Some(c.b1), c.b2]
+                            .into_iter()
+                            .filter_map(|x| island.local_of(x))
+                            .find(|&l| l != b);
+                        if let Some(o) = other {
+                            if self.seen_body[o] {
+                                self.cut.push(k);
+                                continue;
+                            }
+                            self.seen_body[o] = true;
+                        }
                         self.con_node[k] = self.nodes.len();
                         self.nodes.push(Node::Con(k));
                         self.parent.push(n);
@@ -155,13 +186,9 @@ impl TreeSolver {
                         let Some(l) = island.local_of(b) else {
                             continue;
                         };
-                        if Node::Body(l) == self.parent_node(n) {
+                        if Node::Body(l) == self.parent_node(n) || self.body_node[l] != usize::MAX {
                             continue;
                         }
-                        if self.seen_body[l] {
-                            return false;
-                        }
-                        self.seen_body[l] = true;
                         self.body_node[l] = self.nodes.len();
                         self.nodes.push(Node::Body(l));
                         self.parent.push(n);
@@ -207,22 +234,29 @@ impl TreeSolver {
         for &b in island.bodies {
             let body = &bodies[b];
             let iw = body.world_inertia();
-            let mut m = [0.0; 36];
+            let mut m = Matrix6::zeros();
             for k in 0..3 {
-                m[k * 6 + k] = body.mass.mass;
+                m[(k, k)] = body.mass.mass;
                 for l in 0..3 {
-                    m[(3 + k) * 6 + 3 + l] = iw[(k, l)];
+                    m[(3 + k, 3 + l)] = iw[(k, l)];
                 }
             }
             self.mass.push(m);
             let p = body.lin_vel * body.mass.mass + body.force * h;
             let l = iw * body.ang_vel + body.torque * h;
-            self.rhs_body.push([p.x, p.y, p.z, l.x, l.y, l.z]);
+            self.rhs_body
+                .push(Vector6::new(p.x, p.y, p.z, l.x, l.y, l.z));
         }
     }
 
     /// One factor-and-solve with the statuses in `set`: writes λ of the free rows and returns
-    /// the new body velocities through `velocities` (island-local, 6 per body).
+    /// the new body velocities through `velocities` (island-local, 6 per body). `false` if a
+    /// pivot block is not definite or a constraint has more than six rows (the caller then
+    /// solves densely).
+    ///
+    /// Every block is at most 6×6 (a body, a hinge with its motor or stop, a contact), so
+    /// blocks are fixed-size 6×6 matrices; a constraint with fewer free rows is padded with
+    /// decoupled rows (zero Jacobian, pivot −1) that solve to 0.
     pub(crate) fn solve(
         &mut self,
         island: &IslandView<'_>,
@@ -231,26 +265,43 @@ impl TreeSolver {
         velocities: &mut Vec<[f64; 6]>,
     ) -> bool {
         let nn = self.nodes.len();
-        // Dimensions, free rows and Jacobians.
-        self.dim.clear();
-        self.free_start.clear();
-        self.free_rows.clear();
+        self.rhs.clear();
+        self.rhs.extend_from_slice(&self.rhs_body);
         self.jac.clear();
-        let mut rhs = self.rhs_body.clone();
+        self.jac.resize(nn, (Matrix6::zeros(), Matrix6::zeros()));
+        self.free_rows.clear();
+        self.free_rows.resize(nn, [usize::MAX; 6]);
+        self.k_nn.clear();
+        self.k_nn.resize(nn, Matrix6::zeros());
+        self.b_n.clear();
+        self.b_n.resize(nn, Vector6::zeros());
+        // Node blocks: the diagonal block, the right-hand side, the Jacobians of the free
+        // rows; clamped rows move their force into the bodies' momenta.
         for n in 0..nn {
-            self.free_start.push(self.free_rows.len());
             match self.nodes[n] {
-                Node::Body(_) => self.dim.push(6),
+                Node::Body(b) => {
+                    self.k_nn[n] = self.mass[b];
+                }
                 Node::Con(k) => {
                     let c = &set.constraints[island.constraints[k]];
                     let (l1, l2) = (island.local_of(Some(c.b1)), island.local_of(c.b2));
-                    let mut k_free = 0;
+                    let mut d = Matrix6::from_diagonal_element(-1.0);
+                    let mut free = 0;
                     for r in c.first..c.first + c.len {
                         let row = &set.rows[r];
                         let bound = match set.status[r] {
                             Status::Free => {
-                                self.free_rows.push(r);
-                                k_free += 1;
+                                if free == 6 {
+                                    return false;
+                                }
+                                self.free_rows[n][free] = r;
+                                d[(free, free)] = -row.cfm / h;
+                                self.b_n[n][free] = row.c;
+                                for i in 0..6 {
+                                    self.jac[n].0[(free, i)] = row.j1[i];
+                                    self.jac[n].1[(free, i)] = row.j2[i];
+                                }
+                                free += 1;
                                 continue;
                             }
                             Status::AtLo => row.lo,
@@ -259,267 +310,218 @@ impl TreeSolver {
                         set.lambda[r] = bound;
                         let mu = bound * h;
                         if let Some(l) = l1 {
-                            for (r, j) in rhs[l].iter_mut().zip(&row.j1) {
-                                *r += j * mu;
+                            for (x, j) in self.rhs[l].iter_mut().zip(&row.j1) {
+                                *x += j * mu;
                             }
                         }
                         if let Some(l) = l2 {
-                            for (r, j) in rhs[l].iter_mut().zip(&row.j2) {
-                                *r += j * mu;
+                            for (x, j) in self.rhs[l].iter_mut().zip(&row.j2) {
+                                *x += j * mu;
                             }
                         }
                     }
-                    self.dim.push(k_free);
+                    self.k_nn[n] = d;
                 }
             }
         }
-        self.free_start.push(self.free_rows.len());
-        for n in 0..nn {
-            if let Node::Con(_) = self.nodes[n] {
-                for &r in &self.free_rows[self.free_start[n]..self.free_start[n + 1]] {
-                    self.jac.extend_from_slice(&set.rows[r].j1);
-                }
-                for &r in &self.free_rows[self.free_start[n]..self.free_start[n + 1]] {
-                    self.jac.extend_from_slice(&set.rows[r].j2);
-                }
-            }
-        }
-        // Offsets.
-        self.d_off.clear();
-        self.g_off.clear();
-        self.v_off.clear();
-        let (mut od, mut og, mut ov) = (0, 0, 0);
-        for n in 0..nn {
-            let d = self.dim[n];
-            self.d_off.push(od);
-            self.g_off.push(og);
-            self.v_off.push(ov);
-            od += d * d;
-            let pd = if n == 0 { 0 } else { self.dim[self.parent[n]] };
-            og += d * pd;
-            ov += d;
-        }
-        self.d.clear();
-        self.d.resize(od, 0.0);
-        self.g.clear();
-        self.g.resize(og, 0.0);
-        self.y.clear();
-        self.y.resize(ov, 0.0);
-        self.x.clear();
-        self.x.resize(ov, 0.0);
-        // Jacobian offsets per constraint node (b1 block then b2 block).
-        let mut jac_off = vec![0usize; nn];
-        let mut o = 0;
-        for (n, off) in jac_off.iter_mut().enumerate() {
-            if let Node::Con(_) = self.nodes[n] {
-                *off = o;
-                o += 2 * 6 * self.dim[n];
-            }
-        }
-        // Factor, leaves first, and the forward sweep of the solve with it.
-        for n in (0..nn).rev() {
-            let dn = self.dim[n];
-            let (od, ov) = (self.d_off[n], self.v_off[n]);
-            let mut dblk = vec![0.0; dn * dn];
-            let mut y = vec![0.0; dn];
-            match self.nodes[n] {
-                Node::Body(b) => {
-                    dblk.copy_from_slice(&self.mass[b]);
-                    y.copy_from_slice(&rhs[b]);
-                }
-                Node::Con(_) => {
-                    for (i, &r) in self.free_rows[self.free_start[n]..self.free_start[n + 1]]
-                        .iter()
-                        .enumerate()
-                    {
-                        dblk[i * dn + i] = -set.rows[r].cfm / h;
-                        y[i] = set.rows[r].c;
+        // Cut constraints: bound rows push like the tree's, free rows go to the Schur system.
+        self.cut_rows.clear();
+        for i in 0..self.cut.len() {
+            let c = &set.constraints[island.constraints[self.cut[i]]];
+            let (l1, l2) = (island.local_of(Some(c.b1)), island.local_of(c.b2));
+            for r in c.first..c.first + c.len {
+                let row = &set.rows[r];
+                let bound = match set.status[r] {
+                    Status::Free => {
+                        self.cut_rows.push((
+                            r,
+                            l1.map(|l| self.body_node[l]),
+                            l2.map(|l| self.body_node[l]),
+                        ));
+                        continue;
                     }
-                }
-            }
-            for &c in &self.children[self.child_start[n]..self.child_start[n + 1]] {
-                let dc = self.dim[c];
-                if dc == 0 || dn == 0 {
-                    continue;
-                }
-                // K_{n,c} = K_{c,n}ᵀ; G_c = D_c⁻¹ K_{c,n} is dc × dn.
-                let g = &self.g[self.g_off[c]..self.g_off[c] + dc * dn];
-                let kcn: Vec<f64> = match self.nodes[c] {
-                    // c is a body, n a constraint: K_{c,n} = J_nᵀ for body c (6 × dn).
-                    Node::Body(_) => {
-                        let j = jblock(
-                            &self.nodes,
-                            &self.dim,
-                            &self.jac,
-                            &jac_off,
-                            island,
-                            set,
-                            n,
-                            c,
-                        );
-                        let mut t = vec![0.0; 6 * dn];
-                        for i in 0..dn {
-                            for k in 0..6 {
-                                t[k * dn + i] = j[i * 6 + k];
-                            }
-                        }
-                        t
-                    }
-                    // c is a constraint, n a body: K_{c,n} = J_c for body n (dc × 6).
-                    Node::Con(_) => jblock(
-                        &self.nodes,
-                        &self.dim,
-                        &self.jac,
-                        &jac_off,
-                        island,
-                        set,
-                        c,
-                        n,
-                    )
-                    .to_vec(),
+                    Status::AtLo => row.lo,
+                    Status::AtHi => row.hi,
                 };
-                // D_n -= K_{c,n}ᵀ G_c.
-                for i in 0..dn {
-                    for j in 0..dn {
-                        let mut s = 0.0;
-                        for k in 0..dc {
-                            s += kcn[k * dn + i] * g[k * dn + j];
-                        }
-                        dblk[i * dn + j] -= s;
+                set.lambda[r] = bound;
+                let mu = bound * h;
+                if let Some(l) = l1 {
+                    for (x, j) in self.rhs[l].iter_mut().zip(&row.j1) {
+                        *x += j * mu;
                     }
                 }
-                // y_n -= G_cᵀ y_c.
-                let yc = &self.y[self.v_off[c]..self.v_off[c] + dc];
-                for i in 0..dn {
-                    let mut s = 0.0;
-                    for k in 0..dc {
-                        s += g[k * dn + i] * yc[k];
+                if let Some(l) = l2 {
+                    for (x, j) in self.rhs[l].iter_mut().zip(&row.j2) {
+                        *x += j * mu;
                     }
-                    y[i] -= s;
                 }
+            }
+        }
+        for n in 0..nn {
+            if let Node::Body(b) = self.nodes[n] {
+                self.b_n[n] = self.rhs[b];
+            }
+        }
+        self.dinv.clear();
+        self.dinv.resize(nn, Matrix6::zeros());
+        self.g.clear();
+        self.g.resize(nn, Matrix6::zeros());
+        self.y.clear();
+        self.y.resize(nn, Vector6::zeros());
+        // Factor leaves first, with the forward sweep of the solve:
+        //   D_n = K_nn − Σ_c K_{c,n}ᵀ G_c,   y_n = b_n − Σ_c G_cᵀ y_c,   G_n = D_n⁻¹ K_{n,p}.
+        for n in (0..nn).rev() {
+            let mut d = self.k_nn[n];
+            let mut y = self.b_n[n];
+            for ci in self.child_start[n]..self.child_start[n + 1] {
+                let c = self.children[ci];
+                let kcn = self.coupling(island, set, c, n);
+                d -= kcn.transpose() * self.g[c];
+                y -= self.g[c].transpose() * self.y[c];
             }
             let negative = matches!(self.nodes[n], Node::Con(_));
-            if negative {
-                for v in dblk.iter_mut() {
-                    *v = -*v;
-                }
-            }
-            if !cholesky(&mut dblk, dn) {
+            let inv = if negative {
+                Cholesky::new(-d).map(|ch| -ch.inverse())
+            } else {
+                Cholesky::new(d).map(|ch| ch.inverse())
+            };
+            let Some(inv) = inv else {
                 return false;
-            }
-            self.d[od..od + dn * dn].copy_from_slice(&dblk);
-            self.y[ov..ov + dn].copy_from_slice(&y);
+            };
+            self.dinv[n] = inv;
+            self.y[n] = y;
             if n > 0 {
-                let p = self.parent[n];
-                let dp = self.dim[p];
-                if dp > 0 && dn > 0 {
-                    let mut g: Vec<f64> = match self.nodes[n] {
-                        Node::Body(_) => {
-                            let j = jblock(
-                                &self.nodes,
-                                &self.dim,
-                                &self.jac,
-                                &jac_off,
-                                island,
-                                set,
-                                p,
-                                n,
-                            );
-                            let mut t = vec![0.0; 6 * dp];
-                            for i in 0..dp {
-                                for k in 0..6 {
-                                    t[k * dp + i] = j[i * 6 + k];
-                                }
-                            }
-                            t
-                        }
-                        Node::Con(_) => jblock(
-                            &self.nodes,
-                            &self.dim,
-                            &self.jac,
-                            &jac_off,
-                            island,
-                            set,
-                            n,
-                            p,
-                        )
-                        .to_vec(),
-                    };
-                    cholesky_solve_columns(&dblk, dn, &mut g, dp);
-                    if negative {
-                        for v in g.iter_mut() {
-                            *v = -*v;
-                        }
-                    }
-                    self.g[self.g_off[n]..self.g_off[n] + dn * dp].copy_from_slice(&g);
-                }
+                let knp = self.coupling(island, set, n, self.parent[n]);
+                self.g[n] = inv * knp;
             }
         }
-        // z = D⁻¹ y, then the backward sweep x_n = z_n − G_n x_parent.
+        // z = D⁻¹ y, then root first x_n = z_n − G_n x_parent.
+        self.x.clear();
+        self.x.resize(nn, Vector6::zeros());
         for n in 0..nn {
-            let dn = self.dim[n];
-            let (od, ov) = (self.d_off[n], self.v_off[n]);
-            let mut z = self.y[ov..ov + dn].to_vec();
-            cholesky_solve(&self.d[od..od + dn * dn], dn, &mut z);
-            if matches!(self.nodes[n], Node::Con(_)) {
-                for v in z.iter_mut() {
-                    *v = -*v;
-                }
-            }
+            let mut x = self.dinv[n] * self.y[n];
             if n > 0 {
-                let p = self.parent[n];
-                let dp = self.dim[p];
-                let g = &self.g[self.g_off[n]..self.g_off[n] + dn * dp];
-                let xp = &self.x[self.v_off[p]..self.v_off[p] + dp];
-                for i in 0..dn {
-                    let mut s = 0.0;
-                    for k in 0..dp {
-                        s += g[i * dp + k] * xp[k];
-                    }
-                    z[i] -= s;
-                }
+                x -= self.g[n] * self.x[self.parent[n]];
             }
-            self.x[ov..ov + dn].copy_from_slice(&z);
+            self.x[n] = x;
         }
-        // Results.
+        if !self.cut_rows.is_empty() && !self.couple_cut_rows(set, h) {
+            return false;
+        }
         velocities.clear();
         velocities.resize(island.bodies.len(), [0.0; 6]);
         for n in 0..nn {
-            let ov = self.v_off[n];
             match self.nodes[n] {
-                Node::Body(b) => velocities[b].copy_from_slice(&self.x[ov..ov + 6]),
+                Node::Body(b) => velocities[b].copy_from_slice(self.x[n].as_slice()),
                 Node::Con(_) => {
-                    for (i, &r) in self.free_rows[self.free_start[n]..self.free_start[n + 1]]
-                        .iter()
-                        .enumerate()
-                    {
-                        set.lambda[r] = -self.x[ov + i] / h;
+                    for (i, &r) in self.free_rows[n].iter().enumerate() {
+                        if r != usize::MAX {
+                            set.lambda[r] = -self.x[n][i] / h;
+                        }
                     }
                 }
             }
         }
         true
     }
-}
 
-/// The Jacobian block (k×6, row-major) of constraint node `cn` for the body of node `bn`.
-#[allow(clippy::too_many_arguments)]
-fn jblock<'a>(
-    nodes: &[Node],
-    dim: &[usize],
-    jac: &'a [f64],
-    jac_off: &[usize],
-    island: &IslandView<'_>,
-    set: &RowSet,
-    cn: usize,
-    bn: usize,
-) -> &'a [f64] {
-    let k = dim[cn];
-    let (Node::Con(ki), Node::Body(bl)) = (nodes[cn], nodes[bn]) else {
-        unreachable!("a constraint node and a body node")
-    };
-    let c = &set.constraints[island.constraints[ki]];
-    let first = island.local_of(Some(c.b1)) == Some(bl);
-    let start = jac_off[cn] + if first { 0 } else { 6 * k };
-    &jac[start..start + 6 * k]
+    /// Solves `K x = b` with the factorisation (forward leaves to root, then back).
+    fn substitute(&self, b: &[Vector6<f64>], x: &mut Vec<Vector6<f64>>) {
+        let nn = self.nodes.len();
+        let mut y = b.to_vec();
+        for n in (0..nn).rev() {
+            for ci in self.child_start[n]..self.child_start[n + 1] {
+                let c = self.children[ci];
+                let yc = y[c];
+                y[n] -= self.g[c].transpose() * yc;
+            }
+        }
+        x.clear();
+        x.resize(nn, Vector6::zeros());
+        for n in 0..nn {
+            let mut v = self.dinv[n] * y[n];
+            if n > 0 {
+                v -= self.g[n] * x[self.parent[n]];
+            }
+            x[n] = v;
+        }
+    }
+
+    /// Couples the cut rows back into the tree's solution `x`: with `B` their Jacobian and
+    /// `W = K⁻¹ Bᵀ` the tree's response to each, `(B W + cfm/h) y = B x − c` gives their
+    /// (negated) impulses `y`, and `x − W y` the solution with them.
+    fn couple_cut_rows(&mut self, set: &mut RowSet, h: f64) -> bool {
+        let m = self.cut_rows.len();
+        let nn = self.nodes.len();
+        let row_at = |node: Option<usize>, j: &[f64; 6], v: &[Vector6<f64>]| -> f64 {
+            node.map_or(0.0, |n| (0..6).map(|i| j[i] * v[n][i]).sum())
+        };
+        self.cut_resp.resize_with(m, Vec::new);
+        for k in 0..m {
+            let (r, n1, n2) = self.cut_rows[k];
+            let row = set.rows[r];
+            self.scratch.clear();
+            self.scratch.resize(nn, Vector6::zeros());
+            if let Some(n) = n1 {
+                self.scratch[n] += Vector6::from_column_slice(&row.j1);
+            }
+            if let Some(n) = n2 {
+                self.scratch[n] += Vector6::from_column_slice(&row.j2);
+            }
+            let mut w = std::mem::take(&mut self.cut_resp[k]);
+            self.substitute(&self.scratch, &mut w);
+            self.cut_resp[k] = w;
+        }
+        self.schur.clear();
+        self.schur.resize(m * m, 0.0);
+        self.schur_rhs.clear();
+        for a in 0..m {
+            let (r, n1, n2) = self.cut_rows[a];
+            let row = set.rows[r];
+            for b in 0..m {
+                let w = &self.cut_resp[b];
+                self.schur[a * m + b] = row_at(n1, &row.j1, w) + row_at(n2, &row.j2, w);
+            }
+            self.schur[a * m + a] += row.cfm / h;
+            self.schur_rhs
+                .push(row_at(n1, &row.j1, &self.x) + row_at(n2, &row.j2, &self.x) - row.c);
+        }
+        // B W is symmetric in exact arithmetic; make it so for the factorisation.
+        for a in 0..m {
+            for b in 0..a {
+                let v = 0.5 * (self.schur[a * m + b] + self.schur[b * m + a]);
+                self.schur[a * m + b] = v;
+                self.schur[b * m + a] = v;
+            }
+        }
+        if !super::linalg::cholesky(&mut self.schur, m) {
+            return false;
+        }
+        super::linalg::cholesky_solve(&self.schur, m, &mut self.schur_rhs);
+        for k in 0..m {
+            let y = self.schur_rhs[k];
+            for n in 0..nn {
+                self.x[n] -= self.cut_resp[k][n] * y;
+            }
+            set.lambda[self.cut_rows[k].0] = -y / h;
+        }
+        true
+    }
+
+    /// The off-diagonal block `K_{a,b}` between adjacent nodes `a` and `b`: a constraint's
+    /// free-row Jacobian for one of its bodies, or its transpose.
+    fn coupling(&self, island: &IslandView<'_>, set: &RowSet, a: usize, b: usize) -> Matrix6<f64> {
+        match (self.nodes[a], self.nodes[b]) {
+            (Node::Con(k), Node::Body(bl)) => {
+                let c = &set.constraints[island.constraints[k]];
+                if island.local_of(Some(c.b1)) == Some(bl) {
+                    self.jac[a].0
+                } else {
+                    self.jac[a].1
+                }
+            }
+            (Node::Body(_), Node::Con(_)) => self.coupling(island, set, b, a).transpose(),
+            _ => Matrix6::zeros(),
+        }
+    }
 }

@@ -18,6 +18,10 @@ use super::tree::{IslandView, TreeSolver};
 
 /// Rounds after which the solve stops and keeps its last iterate (never reached in tests).
 const MAX_ROUNDS: usize = 200;
+/// Rounds without fewer violations before moving one row at a time for good (10 halves the
+/// rounds of a robot's first step, when no warm start exists, against 3; steady steps need
+/// 1-2 either way).
+const STALL_ROUNDS: usize = 10;
 /// Slack on a force bound before a free row counts as past it (relative to the bound).
 const LAMBDA_TOL: f64 = 1e-9;
 /// Slack on a bound row's velocity residual, m/s or rad/s.
@@ -103,7 +107,7 @@ impl Solver {
                 stalled = 0;
             } else {
                 stalled += 1;
-                if stalled >= 3 {
+                if stalled >= STALL_ROUNDS {
                     single = true;
                 }
             }

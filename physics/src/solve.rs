@@ -16,8 +16,13 @@ use super::dense::DenseSolver;
 use super::rows::{RowSet, Status, dot6};
 use super::tree::{IslandView, TreeSolver};
 
-/// Rounds after which the solve stops and keeps its last iterate (never reached in tests).
+/// Rounds after which the solve stops and keeps its last iterate, bounds enforced (never
+/// reached by a robot on its own in tests).
 const MAX_ROUNDS: usize = 200;
+/// The same for an island with loops (robots in a pile): each of its rounds also solves the
+/// Schur complement of the loop rows, so a pile of robots built inside each other is held to
+/// a bounded cost per step.
+const MAX_ROUNDS_COUPLED: usize = 25;
 /// Rounds without fewer violations before moving one row at a time for good (10 halves the
 /// rounds of a robot's first step, when no warm start exists, against 3; steady steps need
 /// 1-2 either way).
@@ -73,7 +78,12 @@ impl Solver {
         let mut best = usize::MAX;
         let mut stalled = 0;
         let mut single = false;
-        for _ in 0..MAX_ROUNDS {
+        let max_rounds = if use_tree && self.tree.has_cuts() {
+            MAX_ROUNDS_COUPLED
+        } else {
+            MAX_ROUNDS
+        };
+        for round in 0..max_rounds {
             stats.rounds += 1;
             let ok = if use_tree {
                 let ok = self.tree.solve(island, set, h, &mut self.vel);
@@ -111,16 +121,51 @@ impl Solver {
                     single = true;
                 }
             }
+            if round + 1 == max_rounds {
+                // Out of rounds: hold every force past a bound at that bound and solve once
+                // more, so no contact pulls and no motor exceeds FMax.
+                for &(r, s) in &self.violators {
+                    if set.status[r] == Status::Free {
+                        set.status[r] = s;
+                    }
+                }
+                let ok = if use_tree {
+                    self.tree.solve(island, set, h, &mut self.vel)
+                } else {
+                    self.dense.solve(set, &mut self.w)
+                };
+                if !ok {
+                    tracing::warn!("constraint system not positive definite; island left as is");
+                    return stats;
+                }
+                break;
+            }
             let take = if single { 1 } else { n };
             for &(r, s) in &self.violators[..take] {
                 set.status[r] = s;
             }
         }
         if !stats.converged {
-            tracing::warn!(rounds = stats.rounds, "constraint solve did not converge");
+            tracing::debug!(
+                rounds = stats.rounds,
+                "constraint solve stopped before converging"
+            );
         }
         if !use_tree {
             self.dense.velocities(set, h, &mut self.vel);
+        }
+        if self.vel.iter().flatten().any(|v| !v.is_finite()) {
+            // Never let a non-finite state into the world (it would spread to every body the
+            // island touches next): the island stops for this step.
+            tracing::warn!("constraint solve gave a non-finite velocity; island stopped");
+            for &b in island.bodies {
+                bodies[b].stop();
+            }
+            for &ci in island.constraints {
+                let c = &set.constraints[ci];
+                set.lambda[c.first..c.first + c.len].fill(0.0);
+            }
+            return stats;
         }
         for (l, &b) in island.bodies.iter().enumerate() {
             let v = &self.vel[l];

@@ -220,6 +220,11 @@ impl TreeSolver {
         true
     }
 
+    /// Whether the last [`TreeSolver::build`] cut constraints out (the island has loops).
+    pub(crate) fn has_cuts(&self) -> bool {
+        !self.cut.is_empty()
+    }
+
     fn parent_node(&self, n: usize) -> Node {
         match self.parent.get(n) {
             Some(&p) if p != usize::MAX => self.nodes[p],

@@ -173,6 +173,7 @@ impl Pass {
                     continue;
                 }
                 let (ra, rb) = (&robots[&ids[i]], &robots[&ids[j]]);
+                let first = self.contacts.len();
                 for (ca, a) in ra.colliders.iter().enumerate() {
                     let pa = ra.placed(d, a);
                     let ba = pa.aabb();
@@ -199,7 +200,34 @@ impl Pass {
                         self.push_points(b1, Some(b2), a.surface.mixed(&b.surface), meta);
                     }
                 }
+                self.keep_deepest(first, MAX_ROBOT_PAIR_CONTACTS);
             }
         }
     }
+
+    /// Keeps only the `n` deepest of the contacts from index `first` on (stable order).
+    fn keep_deepest(&mut self, first: usize, n: usize) {
+        let count = self.contacts.len() - first;
+        if count <= n {
+            return;
+        }
+        let mut order: Vec<usize> = (first..self.contacts.len()).collect();
+        order.sort_by(|&a, &b| self.contacts[b].depth.total_cmp(&self.contacts[a].depth));
+        order.truncate(n);
+        order.sort_unstable();
+        let (c, m): (Vec<Contact>, Vec<Meta>) = order
+            .iter()
+            .map(|&k| (self.contacts[k], self.meta[k]))
+            .unzip();
+        self.contacts.truncate(first);
+        self.meta.truncate(first);
+        self.contacts.extend(c);
+        self.meta.extend(m);
+    }
 }
+
+/// Most contact points kept between two robots (the deepest). SimSpark keeps up to 4 per pair
+/// of colliders, for every pair; robots built inside each other (SimSpark's spawn) then make
+/// an island of a thousand coupled rows, which takes ODE and the exact solve alike a minute.
+/// Two robots bumping touch at a few points, far below this.
+const MAX_ROBOT_PAIR_CONTACTS: usize = 12;

@@ -19,10 +19,12 @@ use super::tree::{IslandView, TreeSolver};
 /// Rounds after which the solve stops and keeps its last iterate, bounds enforced (never
 /// reached by a robot on its own in tests).
 const MAX_ROUNDS: usize = 200;
-/// The same for an island with loops (robots in a pile): each of its rounds also solves the
-/// Schur complement of the loop rows, so a pile of robots built inside each other is held to
-/// a bounded cost per step.
-const MAX_ROUNDS_COUPLED: usize = 25;
+/// The same for an island with many loop rows (robots in a pile, [`PILE_ROWS`]): each of its
+/// rounds also solves the Schur complement of the loop rows, so a pile of robots built inside
+/// each other is held to a bounded cost per step.
+const MAX_ROUNDS_PILE: usize = 25;
+/// Loop rows from which an island counts as a pile (two robots bumping have a dozen or two).
+const PILE_ROWS: usize = 60;
 /// Rounds without fewer violations before moving one row at a time for good (10 halves the
 /// rounds of a robot's first step, when no warm start exists, against 3; steady steps need
 /// 1-2 either way).
@@ -78,8 +80,8 @@ impl Solver {
         let mut best = usize::MAX;
         let mut stalled = 0;
         let mut single = false;
-        let max_rounds = if use_tree && self.tree.has_cuts() {
-            MAX_ROUNDS_COUPLED
+        let max_rounds = if use_tree && self.tree.cut_rows(island, set) > PILE_ROWS {
+            MAX_ROUNDS_PILE
         } else {
             MAX_ROUNDS
         };

@@ -220,9 +220,12 @@ impl TreeSolver {
         true
     }
 
-    /// Whether the last [`TreeSolver::build`] cut constraints out (the island has loops).
-    pub(crate) fn has_cuts(&self) -> bool {
-        !self.cut.is_empty()
+    /// Rows of the constraints the last [`TreeSolver::build`] cut out (the island's loops).
+    pub(crate) fn cut_rows(&self, island: &IslandView<'_>, set: &RowSet) -> usize {
+        self.cut
+            .iter()
+            .map(|&k| set.constraints[island.constraints[k]].len)
+            .sum()
     }
 
     fn parent_node(&self, n: usize) -> Node {

@@ -226,7 +226,7 @@ fn an_arm_in_the_torso_freezes_the_arm_joints_for_a_second() {
     assert!(moved > 5.0, "thawed, moved {moved} deg");
 }
 
-/// Left 5 runs at 1 m/s along +x into Right 6 for 60 cycles with the ball at `ball`; the foul
+/// Left 5 runs at 1 m/s along +x into Right 6 for 100 cycles with the ball at `ball`; the foul
 /// records and Left 5's final torso position.
 fn run_into_opponent(ball: [f64; 3]) -> (Vec<fouls::FoulRecord>, Vector3<f64>) {
     let mut world = World::new(WorldConfig::default());
@@ -249,7 +249,7 @@ fn run_into_opponent(ball: [f64; 3]) -> (Vec<fouls::FoulRecord>, Vector3<f64>) {
     game.trainer_play_mode(&mut world, PlayMode::PlayOn);
     world.place_ball(ball);
     let mut records = Vec::new();
-    for _ in 0..60 {
+    for _ in 0..100 {
         let t = world.torso_pose(a).translation.vector;
         if records.is_empty() {
             world.translate_torso(a, [t.x + 0.02, t.y, t.z]);

@@ -5,13 +5,17 @@ mod cli;
 use clap::Parser;
 
 fn main() -> std::process::ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .with_writer(std::io::stderr)
-        .init();
+    let cli = cli::Cli::parse();
+    match cli.log.filter() {
+        Ok(filter) => tracing_subscriber::fmt()
+            .with_env_filter(filter)
+            .with_writer(std::io::stderr)
+            .init(),
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            return std::process::ExitCode::from(2);
+        }
+    }
     // A panic of the main thread ends the process without unwinding the workers, whose
     // servers would outlive it: stop them all. (A worker that panics unwinds and stops its
     // own server.)
@@ -22,7 +26,7 @@ fn main() -> std::process::ExitCode {
         }
         previous(info);
     }));
-    match cli::Cli::parse().run() {
+    match cli.run() {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");

@@ -6,13 +6,17 @@
 //! round-half-to-even on the exact binary value.
 //!
 //! On input SimSpark uses C's `atof`, which turns garbage into 0 and accepts `nan` and `inf`.
-//! Spark-RS does not: [`parse_f64`] accepts only a decimal number (optionally signed, with
-//! optional fraction and exponent) and typed decoders reject what it refuses, so a typo in an
-//! agent's command is an error it can see rather than a silent 0.
+//! [`parse_f64`] accepts only a decimal number (optionally signed, with optional fraction and
+//! exponent): perceptions and trainer commands are read with it, so a typo there is an error.
+//! Agent commands are read as SimSpark reads them, with [`atof`] where a number is not a plain
+//! decimal (and a warning naming what was forgiven, see `agent::command`).
 
 use std::fmt::Write as _;
 
+mod atof;
 mod g6;
+
+pub use atof::atof;
 
 /// "00" to "99", for writing two digits at once.
 const DIGIT_PAIRS: [u8; 200] = {

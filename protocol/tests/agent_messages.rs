@@ -77,44 +77,36 @@ fn every_command_kind_parses() {
 }
 
 #[test]
-fn bad_commands_are_located_errors_and_spare_their_neighbours() {
+fn commands_simspark_drops_are_located_errors_and_spare_their_neighbours() {
+    // A list where a value belongs, a missing value, a uniform number C cannot convert.
     let results = commands(
-        "(he1 nan)(syn)(beam 1 inf 0)(he2 abc)(beam 1 2)(init (unum 3.7))(say)(lle1 1e999)(syn)",
+        "(he1 (1))(syn)(beam 1 (2) 0)(beam 1 2)(init (unum nan))(say)(say (hi))(scene)(syn)",
     );
     let err = |i: usize| results[i].clone().unwrap_err();
+    // Not a joint command at all: kept whole for the server to name in its log.
+    assert!(matches!(results[0], Ok(Command::Unknown(_))));
+    assert_eq!(results[1], Ok(Command::Syn));
     assert_eq!(
-        err(0),
+        err(2),
         ParseError::new(
-            5,
-            ErrorKind::NotFinite {
-                what: "joint velocity",
-                value: spark_protocol::Found::new("nan")
+            22,
+            ErrorKind::Expected {
+                expected: "beam y",
+                found: spark_protocol::Found::new("(2)")
             }
         )
     );
-    assert_eq!(results[1], Ok(Command::Syn));
+    assert!(matches!(err(3).kind, ErrorKind::Missing("beam angle")));
     assert!(matches!(
-        err(2).kind,
-        ErrorKind::NotFinite { what: "beam y", .. }
-    ));
-    assert_eq!(err(2).offset, 22);
-    assert!(matches!(
-        err(3).kind,
-        ErrorKind::Expected {
-            expected: "joint velocity",
-            ..
-        }
-    ));
-    assert!(matches!(err(4).kind, ErrorKind::Missing("beam angle")));
-    assert!(matches!(
-        err(5).kind,
+        err(4).kind,
         ErrorKind::OutOfRange {
             what: "uniform number",
             ..
         }
     ));
-    assert!(matches!(err(6).kind, ErrorKind::Missing("message")));
-    assert!(matches!(err(7).kind, ErrorKind::NotFinite { .. }));
+    assert!(matches!(err(5).kind, ErrorKind::Missing("message")));
+    assert!(matches!(err(6).kind, ErrorKind::Expected { .. }));
+    assert!(matches!(err(7).kind, ErrorKind::Missing("scene file")));
     assert_eq!(results[8], Ok(Command::Syn));
     // A stray atom is an error of its own; the commands around it stand.
     let stray = commands("(syn)garbage(syn)");
@@ -123,12 +115,8 @@ fn bad_commands_are_located_errors_and_spare_their_neighbours() {
         (&stray[0], &stray[2]),
         (&Ok(Command::Syn), &Ok(Command::Syn))
     );
-    // Not a joint shape at all: kept whole for the server to name in its log.
-    assert!(matches!(
-        commands("(kick (power 3))")[0],
-        Ok(Command::Unknown(_))
-    ));
-    // A broken s-expression fails the whole message, at the unclosed list.
+    // parse_message fails a broken s-expression whole, at the unclosed list
+    // (read_message keeps what comes before it: tests/agent_lenient.rs).
     let broken = Command::parse_message(b"(syn)(say (bad)(syn)").unwrap_err();
     assert_eq!(broken, ParseError::new(5, ErrorKind::Unclosed));
     let garbage = Command::parse_message(b"(say \xc3\x28)").unwrap_err();
@@ -282,7 +270,9 @@ fn percept() -> impl Strategy<Value = Percept> {
 }
 
 fn command() -> impl Strategy<Value = Command> {
-    let finite = || any::<f64>().prop_filter("finite", |v| v.is_finite());
+    // Numbers an agent could mean: finite, within a C float (beyond it SimSpark's float is
+    // infinite, and so is the value read).
+    let finite = || any::<f64>().prop_filter("finite", |v| v.is_finite() && v.abs() < 1e38);
     prop_oneof![
         (name(), prop::collection::vec("[0-9]", 0..2)).prop_map(|(path, params)| {
             Command::Scene {
@@ -298,12 +288,16 @@ fn command() -> impl Strategy<Value = Command> {
             name,
             velocities: [a, b]
         }),
+        (name(), prop::collection::vec(finite(), 3..6))
+            .prop_map(|(name, values)| Command::Joint { name, values }),
         "[!#-'*-~]{1,20}".prop_map(|m| Command::Say(m.into())),
         Just(Command::Syn),
         Just(Command::Pass),
     ]
     .prop_filter("keywords are not joint names", |c| match c {
-        Command::Hinge { name, .. } | Command::Universal { name, .. } => {
+        Command::Hinge { name, .. }
+        | Command::Universal { name, .. }
+        | Command::Joint { name, .. } => {
             !["scene", "init", "beam", "say", "syn", "pass"].contains(&name.as_str())
         }
         _ => true,

@@ -54,9 +54,11 @@ fn every_recorded_command_parses_and_survives_a_round_trip() {
             .collect::<Result<_, _>>()
             .unwrap();
         assert_eq!(again, commands, "{}:{}", r.file, r.line);
-        // Commands written in shortest form by the recording client come back identical.
+        // Commands written in shortest form by the recording client come back identical, up
+        // to a space between an init's parts (clients write both `(unum 1)(teamname A)` and
+        // `(unum 1) (teamname A)`).
         if numbers_in_shortest_form(&r.payload) {
-            assert_eq!(out, r.payload, "{}:{}", r.file, r.line);
+            assert_eq!(out, r.payload.replace(") (", ")("), "{}:{}", r.file, r.line);
         }
         count += 1;
     }

@@ -123,6 +123,7 @@ pub fn run(config: &Config, world: World) -> Result<SimStats, StartError> {
     {
         let _guard = runtime.enter();
         listeners.serve(events_tx, net, Arc::clone(&bell));
+        tokio::spawn(crate::warnings::flush_every_interval());
     }
     let sim_config = SimConfig::from(config);
     let sim = std::thread::Builder::new()
@@ -137,8 +138,10 @@ pub fn run(config: &Config, world: World) -> Result<SimStats, StartError> {
         .map_err(StartError::Thread)?;
     let awake = hold_cpus_awake(config);
     announce(&startup_line(agent, monitor, config, awake.is_some()));
-    let stats = sim.join().map_err(|_| StartError::Panicked)?;
+    let stats = sim.join().map_err(|_| StartError::Panicked);
     drop(awake);
     runtime.shutdown_background();
-    Ok(stats)
+    // The counts of warnings not shown yet, so none is lost when the server stops.
+    crate::warnings::global().flush(true);
+    stats
 }

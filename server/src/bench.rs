@@ -8,6 +8,7 @@
 //! mode (SimSpark's default: no sync) and prints how late its cycles start ([`realtime`]).
 
 mod realtime;
+mod setup;
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpStream};
@@ -20,7 +21,9 @@ use clap::Args;
 use spark_protocol::startup::StartupLine;
 use spark_rsg::SearchPath;
 
+use crate::config::{Flags, LogFlags};
 use crate::world::{World, WorldConfig};
+pub use setup::Setup;
 
 /// Bench options.
 #[derive(Debug, Clone, Args)]
@@ -93,10 +96,12 @@ fn sine_frame(out: &mut Vec<u8>, effectors: &[String], t: f64, phase: f64, syn: 
     out[..4].copy_from_slice(&len.to_be_bytes());
 }
 
-/// Runs the bench and prints one line per agent count.
-pub fn run(args: &BenchArgs) -> Result<(), BenchError> {
+/// Runs the bench and prints one line per agent count; its servers listen and log as the
+/// network flags and the log level say ([`Setup`]).
+pub fn run(args: &BenchArgs, flags: &Flags, log: &LogFlags) -> Result<(), BenchError> {
+    let setup = Setup { flags, log };
     if args.real_time {
-        return realtime::run(args);
+        return realtime::run(args, setup);
     }
     let robot_type = args.robot_type.min(4);
     println!(
@@ -106,7 +111,7 @@ pub fn run(args: &BenchArgs) -> Result<(), BenchError> {
     for &n in &args.agents {
         let n = n.max(1);
         let bare = bare_physics(n, args.cycles, robot_type)?;
-        let s = served(n, args.cycles, robot_type, false)?;
+        let s = served(n, args.cycles, robot_type, false, setup)?;
         println!(
             "{n:>3} agents: {:>8.0} cycles/s over TCP, server CPU {:>7.1} µs/cycle (user {:.0}, sys {:.0}, {:.1} context switches{}); bare physics {:>8.0} steps/s, CPU {:.1} µs/step; served/bare {:.0}%, CPU overhead {:.1} µs/cycle",
             s.rate,
@@ -121,7 +126,7 @@ pub fn run(args: &BenchArgs) -> Result<(), BenchError> {
             s.cpu_us - bare.cpu_us
         );
         if args.game {
-            let g = served(n, args.cycles, robot_type, true)?;
+            let g = served(n, args.cycles, robot_type, true, setup)?;
             println!(
                 "{n:>3} agents, game in play (types 0-4): {:>8.0} cycles/s over TCP, server CPU {:>7.1} µs/cycle (user {:.0}, sys {:.0}, {:.1} context switches{})",
                 g.rate,
@@ -288,7 +293,7 @@ pub const WRAP_ENV: &str = "SPARK_BENCH_WRAP";
 /// Environment variable with extra server flags (split at spaces), e.g. `--net-threads 1`.
 pub const ARGS_ENV: &str = "SPARK_BENCH_SERVER_ARGS";
 
-fn start_server() -> Result<(ServerProcess, SocketAddr), BenchError> {
+fn start_server(setup: Setup<'_>) -> Result<(ServerProcess, SocketAddr), BenchError> {
     let exe = std::env::current_exe()?;
     let wrap = std::env::var(WRAP_ENV).unwrap_or_default();
     let mut words = wrap.split_whitespace();
@@ -301,21 +306,12 @@ fn start_server() -> Result<(ServerProcess, SocketAddr), BenchError> {
         None => Command::new(exe),
     };
     let mut child = command
-        .args([
-            "--train",
-            "--bind",
-            "127.0.0.1",
-            "--agent-port",
-            "0",
-            "--monitor-port",
-            "0",
-        ])
+        .args(setup.child_args())
         .args(
             std::env::var(ARGS_ENV)
                 .unwrap_or_default()
                 .split_whitespace(),
         )
-        .env("RUST_LOG", "warn")
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
@@ -335,6 +331,11 @@ fn start_server() -> Result<(ServerProcess, SocketAddr), BenchError> {
         .ok_or_else(|| BenchError::Server(format!("unexpected startup line {line:?}")))?;
     server.monitor = Some(startup.monitors);
     server.cpus_awake = startup.has_mode(spark_protocol::startup::CPUS_HELD_AWAKE);
+    tracing::info!(
+        "bench: server listening: agents {}, monitors {}",
+        startup.agents,
+        startup.monitors
+    );
     let addr = startup.agents;
     Ok((server, addr))
 }
@@ -487,8 +488,14 @@ fn play_on(monitor: Option<SocketAddr>) -> Result<TcpStream, BenchError> {
 }
 
 /// Cycles per second and the server's use per cycle with `n` agents over TCP.
-fn served(n: usize, cycles: u64, robot_type: u8, game: bool) -> Result<Served, BenchError> {
-    let (server, addr) = start_server()?;
+fn served(
+    n: usize,
+    cycles: u64,
+    robot_type: u8,
+    game: bool,
+    setup: Setup<'_>,
+) -> Result<Served, BenchError> {
+    let (server, addr) = start_server(setup)?;
     let pid = server.child.id();
     let agents = Agents::spawn(addr, n, robot_type, game, true)?;
     // The trainer connection stays open for the run.

@@ -13,4 +13,5 @@ pub mod record;
 pub mod replay;
 pub mod sim;
 pub mod snapshot;
+pub mod warnings;
 pub mod world;

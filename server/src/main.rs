@@ -3,7 +3,6 @@
 use std::io::IsTerminal as _;
 use std::process::ExitCode;
 
-use clap::Parser;
 use spark_server::config::{Cli, CliCommand};
 use spark_server::world::World;
 
@@ -19,17 +18,26 @@ fn report<E: std::fmt::Display>(what: &str, result: Result<(), E>) -> ExitCode {
 }
 
 fn main() -> ExitCode {
+    let cli = Cli::parse_command_line();
+    let filter = match cli.log.filter() {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
     tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env()
-                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
+        .with_env_filter(filter)
         .with_writer(std::io::stderr)
         .with_ansi(std::io::stderr().is_terminal())
         .init();
-    let cli = Cli::parse();
     match &cli.command {
-        Some(CliCommand::Bench(args)) => return report("bench", spark_server::bench::run(args)),
+        Some(CliCommand::Bench(args)) => {
+            return report(
+                "bench",
+                spark_server::bench::run(args, &cli.flags, &cli.log),
+            );
+        }
         Some(CliCommand::Replay(args)) => {
             return report("replay", spark_server::replay::run(args, &cli.flags));
         }

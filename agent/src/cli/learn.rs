@@ -82,16 +82,29 @@ impl RunArgs {
     }
 }
 
-/// Where servers come from.
+/// Where servers come from (before or after the subcommand: see `cli::Cli`).
 #[derive(Debug, Args, Clone, Default)]
 pub struct WorldArgs {
     /// Use running servers (HOST:PORT = agent port, monitor port + 100; or
-    /// HOST:PORT/MONITOR_PORT), one worker each, instead of starting them.
-    #[arg(long = "server", num_args = 1..)]
-    servers: Vec<ServerAddress>,
+    /// HOST:PORT/MONITOR_PORT), one worker each, instead of starting them; repeat the flag
+    /// or separate them with commas for several.
+    #[arg(
+        long = "server",
+        global = true,
+        value_name = "HOST:PORT",
+        value_delimiter = ','
+    )]
+    pub servers: Vec<ServerAddress>,
     /// The spark-server binary to start (default: next to spark-agent, then PATH).
-    #[arg(long)]
-    server_bin: Option<PathBuf>,
+    #[arg(long, global = true, value_name = "FILE")]
+    pub server_bin: Option<PathBuf>,
+}
+
+impl WorldArgs {
+    /// Whether any of these flags was given.
+    pub fn given(&self) -> bool {
+        !self.servers.is_empty() || self.server_bin.is_some()
+    }
 }
 
 impl WorldArgs {
@@ -121,8 +134,6 @@ impl WorldArgs {
 pub struct TrainArgs {
     #[command(flatten)]
     run: RunArgs,
-    #[command(flatten)]
-    world: WorldArgs,
     /// Stop after this many minutes.
     #[arg(long)]
     minutes: Option<f64>,
@@ -155,8 +166,6 @@ pub struct EvalArgs {
     /// Folder for the recorded episodes and pictures (default RUN/eval).
     #[arg(long)]
     out: Option<PathBuf>,
-    #[command(flatten)]
-    world: WorldArgs,
 }
 
 /// `play --clip CLIP`: the open-loop baseline.
@@ -170,8 +179,6 @@ pub struct PlayArgs {
     /// Folder for the recorded episodes and pictures.
     #[arg(long)]
     out: Option<PathBuf>,
-    #[command(flatten)]
-    world: WorldArgs,
 }
 
 /// `replay EPISODE [--server HOST:PORT]`.
@@ -179,8 +186,6 @@ pub struct PlayArgs {
 pub struct ReplayArgs {
     /// A recorded episode (`episode-K.json` from eval or play).
     episode: PathBuf,
-    #[command(flatten)]
-    world: WorldArgs,
     /// Extra flags for the server started for the replay (e.g. `--simspark-lag`).
     #[arg(long = "server-flag", allow_hyphen_values = true)]
     server_flags: Vec<String>,
@@ -195,8 +200,6 @@ pub struct BenchArgs {
     /// Seconds of training per worker count.
     #[arg(long, default_value_t = 20.0)]
     seconds: f64,
-    #[command(flatten)]
-    world: WorldArgs,
 }
 
 /// `demo [--minutes M] [--out DIR]`: the main job.
@@ -211,8 +214,6 @@ pub struct DemoArgs {
     /// Run folder.
     #[arg(long, default_value = "runs/demo")]
     out: PathBuf,
-    #[command(flatten)]
-    world: WorldArgs,
 }
 
 /// `plot RUN`.
@@ -257,7 +258,7 @@ fn clip_stem(clip: &str) -> String {
 }
 
 /// `train`.
-pub fn train(a: TrainArgs) -> anyhow::Result<()> {
+pub fn train(a: TrainArgs, world: &WorldArgs) -> anyhow::Result<()> {
     let out = a
         .out
         .clone()
@@ -274,9 +275,9 @@ pub fn train(a: TrainArgs) -> anyhow::Result<()> {
             minutes: a.minutes,
             steps: a.steps,
         },
-        servers: a.world.servers.clone(),
-        server_binary: if a.world.servers.is_empty() {
-            Some(a.world.binary()?)
+        servers: world.servers.clone(),
+        server_binary: if world.servers.is_empty() {
+            Some(world.binary()?)
         } else {
             None
         },
@@ -343,7 +344,7 @@ fn pictures(dir: &Path, settings: &RunSettings, report: &Report) -> anyhow::Resu
 }
 
 /// `eval`.
-pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
+pub fn eval(a: EvalArgs, world: &WorldArgs) -> anyhow::Result<()> {
     tch::set_num_threads(1);
     let mut settings = RunSettings::load(&a.policy).map_err(anyhow::Error::msg)?;
     if let Some(c) = &a.clip {
@@ -352,7 +353,7 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
     let global = Global::load(&a.policy.join("checkpoint"))?;
     let reference = Arc::new(settings.reference().map_err(anyhow::Error::msg)?);
     let out = a.out.clone().unwrap_or_else(|| a.policy.join("eval"));
-    let world = a.world.eval_world(Some(out.join("server.log")))?;
+    let world = world.eval_world(Some(out.join("server.log")))?;
     let report = evaluate(
         &Driver::Policy(global.model()),
         Arc::clone(&reference),
@@ -377,14 +378,14 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
 }
 
 /// `play`.
-pub fn play(a: PlayArgs) -> anyhow::Result<()> {
+pub fn play(a: PlayArgs, world: &WorldArgs) -> anyhow::Result<()> {
     let settings = a.run.settings()?;
     let reference = Arc::new(settings.reference().map_err(anyhow::Error::msg)?);
     let out = a
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-play", clip_stem(&a.run.clip))));
-    let world = a.world.eval_world(Some(out.join("server.log")))?;
+    let world = world.eval_world(Some(out.join("server.log")))?;
     let report = evaluate(
         &Driver::Baseline,
         reference,
@@ -399,14 +400,14 @@ pub fn play(a: PlayArgs) -> anyhow::Result<()> {
 }
 
 /// `replay`.
-pub fn replay(a: ReplayArgs) -> anyhow::Result<()> {
+pub fn replay(a: ReplayArgs, world: &WorldArgs) -> anyhow::Result<()> {
     let episode = Episode::load(&a.episode)?;
     let _server;
-    let address = match a.world.servers.first() {
+    let address = match world.servers.first() {
         Some(s) => *s,
         None => {
             let spec = ServerSpec {
-                binary: a.world.binary()?,
+                binary: world.binary()?,
                 flags: a.server_flags.clone(),
                 log: None,
             };
@@ -448,8 +449,8 @@ pub fn replay(a: ReplayArgs) -> anyhow::Result<()> {
 }
 
 /// `bench`.
-pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
-    let binary = a.world.binary()?;
+pub fn bench(a: BenchArgs, world: &WorldArgs) -> anyhow::Result<()> {
+    let binary = world.binary()?;
     let dir = std::env::temp_dir().join(format!("spark-agent-bench-{}", std::process::id()));
     println!(
         "environment steps per second, training the {} clip for {:.0} s each",
@@ -484,7 +485,7 @@ pub fn bench(a: BenchArgs) -> anyhow::Result<()> {
 }
 
 /// `demo`.
-pub fn demo(a: DemoArgs) -> anyhow::Result<()> {
+pub fn demo(a: DemoArgs, world: &WorldArgs) -> anyhow::Result<()> {
     let run = RunArgs {
         clip: a.clip.clone(),
         workers: None,
@@ -498,22 +499,26 @@ pub fn demo(a: DemoArgs) -> anyhow::Result<()> {
         all_joints: false,
         learning_rate: None,
     };
-    train(TrainArgs {
-        run,
-        world: a.world.clone(),
-        minutes: Some(a.minutes),
-        steps: None,
-        out: Some(a.out.clone()),
-        resume: false,
-        checkpoint_every: 200,
-    })?;
-    eval(EvalArgs {
-        policy: a.out.clone(),
-        clip: None,
-        episodes: 5,
-        out: None,
-        world: a.world,
-    })?;
+    train(
+        TrainArgs {
+            run,
+            minutes: Some(a.minutes),
+            steps: None,
+            out: Some(a.out.clone()),
+            resume: false,
+            checkpoint_every: 200,
+        },
+        world,
+    )?;
+    eval(
+        EvalArgs {
+            policy: a.out.clone(),
+            clip: None,
+            episodes: 5,
+            out: None,
+        },
+        world,
+    )?;
     println!(
         "learning curve: {}",
         a.out.join("learning_curve.png").display()

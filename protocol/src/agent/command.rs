@@ -4,9 +4,8 @@ use std::fmt::{self, Write as _};
 
 use smol_str::SmolStr;
 
-use crate::decode::{atom, field_value, finish, integer, next, number};
 use crate::error::ParseError;
-use crate::sexp::{Document, Expr, Sexp};
+use crate::sexp::{Expr, Sexp};
 
 /// One effector command.
 ///
@@ -45,12 +44,22 @@ pub enum Command {
         /// Target angular velocity, rad/s.
         velocity: f64,
     },
-    /// `(NAME V1 V2)`: a universal joint's target velocities, rad/s.
+    /// `(NAME V1 V2)`: a universal joint's target velocities, rad/s (SimSpark's hinge
+    /// effector takes the first of them).
     Universal {
         /// Effector name.
         name: SmolStr,
         /// Target angular velocities about the two axes, rad/s.
         velocities: [f64; 2],
+    },
+    /// `(NAME V1 V2 V3 ...)`: a joint command with more values than a joint takes, such as a
+    /// newer server's position, speed, gains and torque; SimSpark's hinge effector reads the
+    /// first as the velocity, its universal effector the first two.
+    Joint {
+        /// Effector name.
+        name: SmolStr,
+        /// The numbers, three or more.
+        values: Vec<f64>,
     },
     /// `(say MESSAGE)`.
     Say(SmolStr),
@@ -63,60 +72,42 @@ pub enum Command {
 }
 
 impl Command {
-    /// Parses one message. A malformed s-expression fails the whole message; otherwise each
-    /// top-level predicate gets its own result, so one bad command does not lose the others.
-    /// A top-level item that is not a list is an error of its own (SimSpark ignores it).
+    /// Reads every command of a well-formed message as SimSpark does ([`Command::read_message`]
+    /// without the notes); a message that is not s-expressions throughout is an error.
     pub fn parse_message(bytes: &[u8]) -> Result<Vec<Result<Command, ParseError>>, ParseError> {
-        let doc = Document::parse_bytes(bytes)?;
-        Ok(doc.roots().map(Command::parse).collect())
+        let m = Command::read_message(bytes);
+        if let Some(e) = m.broken {
+            return Err(e);
+        }
+        Ok(m.commands
+            .into_iter()
+            .map(|r| r.map(|r| r.command))
+            .collect())
     }
 
-    /// Parses one predicate.
+    /// Reads one predicate as SimSpark does ([`Command::read`] without the notes).
     pub fn parse(e: Expr<'_, '_>) -> Result<Command, ParseError> {
-        if !e.is_list() {
-            return Err(e.expected("a command such as (syn)"));
+        Command::read(e).map(|r| r.command)
+    }
+
+    /// The predicate's name (`say`, `he1`, ...; empty for a list without one).
+    pub fn name(&self) -> &str {
+        match self {
+            Command::Scene { .. } => "scene",
+            Command::Init { .. } => "init",
+            Command::Beam { .. } => "beam",
+            Command::Hinge { name, .. }
+            | Command::Universal { name, .. }
+            | Command::Joint { name, .. } => name,
+            Command::Say(_) => "say",
+            Command::Syn => "syn",
+            Command::Pass => "pass",
+            Command::Unknown(sexp) => sexp
+                .as_list()
+                .and_then(|items| items.first())
+                .and_then(Sexp::as_atom)
+                .unwrap_or(""),
         }
-        let Some(name) = e.head() else {
-            return Ok(Command::Unknown(e.to_sexp()));
-        };
-        let mut args = e.args();
-        let command = match name {
-            "scene" => {
-                let path = SmolStr::new(atom(next(&mut args, e, "scene file")?, "scene file")?);
-                let params = args
-                    .by_ref()
-                    .map(|p| atom(p, "scene parameter").map(SmolStr::new))
-                    .collect::<Result<_, _>>()?;
-                Command::Scene { path, params }
-            }
-            "init" => Command::Init {
-                unum: field_value(e, "unum", "uniform number")?
-                    .map(|v| integer(v, "uniform number"))
-                    .transpose()?,
-                team: field_value(e, "teamname", "team name")?
-                    .map(|v| atom(v, "team name").map(SmolStr::new))
-                    .transpose()?,
-            },
-            "beam" => {
-                let x = number(next(&mut args, e, "beam x")?, "beam x")?;
-                let y = number(next(&mut args, e, "beam y")?, "beam y")?;
-                let rot = number(next(&mut args, e, "beam angle")?, "beam angle")?;
-                finish(&mut args, "end of beam")?;
-                Command::Beam { x, y, rot }
-            }
-            "say" => {
-                let message = SmolStr::new(atom(next(&mut args, e, "message")?, "message")?);
-                finish(&mut args, "end of say")?;
-                Command::Say(message)
-            }
-            "syn" => Command::Syn,
-            "pass" => Command::Pass,
-            _ => return parse_joint(e, name),
-        };
-        if matches!(command, Command::Syn | Command::Pass) {
-            finish(&mut args, "end of list")?;
-        }
-        Ok(command)
     }
 
     /// Appends the command. Numbers are written in the shortest form that reads back to the
@@ -157,6 +148,14 @@ impl Command {
             Command::Universal { name, velocities } => {
                 let _ = write!(out, "({name} {} {})", velocities[0], velocities[1]);
             }
+            Command::Joint { name, values } => {
+                out.push('(');
+                out.push_str(name);
+                for v in values {
+                    let _ = write!(out, " {v}");
+                }
+                out.push(')');
+            }
             Command::Say(message) => {
                 out.push_str("(say ");
                 out.push_str(message);
@@ -196,26 +195,4 @@ impl fmt::Display for Command {
         self.write(&mut out);
         f.write_str(&out)
     }
-}
-
-/// Any other name with one or two atom arguments is a joint effector, whose arguments must be
-/// finite numbers; the server decides whether the robot has such a joint. Other shapes are
-/// unknown commands.
-fn parse_joint(e: Expr<'_, '_>, name: &str) -> Result<Command, ParseError> {
-    let mut it = e.args();
-    let args = [it.next(), it.next(), it.next()];
-    let atom_arg = |a: &Option<Expr<'_, '_>>| a.is_some_and(|a| a.atom().is_some());
-    Ok(match args {
-        [Some(v), None, None] if atom_arg(&args[0]) => Command::Hinge {
-            name: SmolStr::new(name),
-            velocity: number(v, "joint velocity")?,
-        },
-        [Some(a), Some(b), None] if atom_arg(&args[0]) && atom_arg(&args[1]) => {
-            Command::Universal {
-                name: SmolStr::new(name),
-                velocities: [number(a, "joint velocity")?, number(b, "joint velocity")?],
-            }
-        }
-        _ => Command::Unknown(e.to_sexp()),
-    })
 }

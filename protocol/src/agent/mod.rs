@@ -9,12 +9,14 @@ mod chunk;
 mod command;
 mod ground_truth;
 mod interned;
+mod lenient;
 mod perception;
 mod vision;
 mod write;
 
 pub use command::Command;
 pub use ground_truth::GroundTruth;
+pub use lenient::{Forgiven, Message, Notes, Read};
 pub use perception::{
     AgentState, ForceResistance, GameState, Hear, HingeJoint, Percept, Perception, Side, Speaker,
     UniversalJoint, Vector3Sensor,

@@ -57,6 +57,26 @@ impl<'a> Document<'a> {
         parse::parse_document(text)
     }
 
+    /// Parses the complete top-level expressions before the first syntax error, and returns
+    /// that error (`None` if the whole message parsed), as SimSpark's incremental parser takes
+    /// in the expressions before a broken one and stops there.
+    pub fn parse_leading(bytes: &'a [u8]) -> (Self, Option<ParseError>) {
+        let mut end = bytes.len();
+        let mut first = None;
+        loop {
+            match Self::parse_bytes(&bytes[..end]) {
+                Ok(doc) => return (doc, first),
+                Err(e) => {
+                    // Every error lies inside the expression it breaks, or at its start (an
+                    // unclosed list is reported at its outermost `(`): cutting there leaves
+                    // the expressions before it, after at most a few rounds.
+                    end = e.offset.min(end.saturating_sub(1));
+                    first.get_or_insert(e);
+                }
+            }
+        }
+    }
+
     /// The text the document was parsed from.
     pub fn source(&self) -> &'a str {
         self.src

@@ -8,7 +8,7 @@
 //! more, the simulation thread's CPU per cycle and the CPU time the hypervisor stole
 //! (`/proc/stat`); the load average before and after.
 
-use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::net::SocketAddr;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::thread::JoinHandle;
@@ -24,7 +24,7 @@ use crate::world::World;
 const TARGET: Duration = Duration::from_millis(2);
 
 /// Runs the real-time cases and prints one line per case.
-pub(super) fn run(args: &BenchArgs) -> Result<(), BenchError> {
+pub(super) fn run(args: &BenchArgs, setup: super::Setup<'_>) -> Result<(), BenchError> {
     let robot_type = args.robot_type.min(4);
     // A day at most; nonsense (negative, NaN) means the default.
     let seconds = if args.seconds.is_finite() && args.seconds > 0.0 {
@@ -39,11 +39,11 @@ pub(super) fn run(args: &BenchArgs) -> Result<(), BenchError> {
     );
     for &n in &args.agents {
         let n = n.max(1);
-        let r = measure(n, seconds, robot_type, false)?;
+        let r = measure(n, seconds, robot_type, false, &setup.config())?;
         println!("{n:>3} agents: {}", r.describe());
         println!("     phases, mean/max ms: {}", r.describe_phases());
         if args.game {
-            let g = measure(n, seconds, robot_type, true)?;
+            let g = measure(n, seconds, robot_type, true, &setup.config())?;
             println!("{n:>3} agents, game in play (types 0-4): {}", g.describe());
             println!("     phases, mean/max ms: {}", g.describe_phases());
         }
@@ -168,7 +168,7 @@ struct InProcess {
 }
 
 /// Starts the server as `spark-server` does (listeners, doorbell, simulation thread), in
-/// real-time mode without sync, on free loopback ports.
+/// real-time mode without sync, where `config` says (the bench: free loopback ports).
 fn start(config: &Config) -> Result<InProcess, BenchError> {
     let runtime = crate::app::runtime(config.net_threads, "spark-net")?;
     let listeners =
@@ -212,16 +212,14 @@ fn start(config: &Config) -> Result<InProcess, BenchError> {
 }
 
 /// One real-time run with `n` agents (a game in play if `game`).
-fn measure(n: usize, seconds: f64, robot_type: u8, game: bool) -> Result<RealTime, BenchError> {
-    let config = Config {
-        bind: IpAddr::V4(Ipv4Addr::LOCALHOST),
-        agent_port: 0,
-        monitor_port: 0,
-        sync: false,
-        real_time: true,
-        ..Config::default()
-    };
-    let server = start(&config)?;
+fn measure(
+    n: usize,
+    seconds: f64,
+    robot_type: u8,
+    game: bool,
+    config: &Config,
+) -> Result<RealTime, BenchError> {
+    let server = start(config)?;
     let agents = Agents::spawn(server.agent, n, robot_type, game, false);
     let measured = agents.map(|agents| {
         let r = window(&server, &agents, seconds, game);

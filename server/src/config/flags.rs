@@ -18,9 +18,13 @@ use super::{Config, ConfigError, RuleSettings, rules};
     about = "Spark-RS: a RoboCup 3D simulation server speaking SimSpark's protocol"
 )]
 pub struct Cli {
-    /// Server flags.
+    /// Server flags (those of the server a subcommand runs also after it, see
+    /// [`Cli::try_parse_args`]).
     #[command(flatten)]
     pub flags: Flags,
+    /// The log level.
+    #[command(flatten)]
+    pub log: super::LogFlags,
     /// A subcommand (without one, the server runs).
     #[command(subcommand)]
     pub command: Option<CliCommand>,
@@ -31,7 +35,8 @@ pub struct Cli {
 pub enum CliCommand {
     /// Benchmark: start this binary in --train mode against raw TCP agents and report
     /// cycles/s and server CPU time per cycle, next to the bare physics step rate; with
-    /// --real-time, the cycle start lateness of the real-time loop instead.
+    /// --real-time, the cycle start lateness of the real-time loop instead. Its servers
+    /// listen on free loopback ports unless the network flags say otherwise.
     Bench(crate::bench::BenchArgs),
     /// Serve a recorded game log on the monitor port (pause, step and seek by commands).
     Replay(crate::replay::ReplayArgs),

@@ -9,9 +9,11 @@ use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::PathBuf;
 use std::time::Duration;
 
+mod cli;
 mod file;
 mod flags;
 mod rules;
+pub use cli::{LogFlags, subcommand_flags};
 pub use flags::{Cli, CliCommand, Flags};
 pub use rules::RuleSettings;
 

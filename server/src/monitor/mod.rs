@@ -64,7 +64,10 @@ impl MonitorClient {
     /// This update is not sent: its queue is full.
     fn skip(&mut self, id: u64) {
         if !self.dropping {
-            warn!("monitor {id}: send queue full, skipping updates until it drains");
+            crate::client_warn!(
+                crate::warnings::kind::MONITOR_QUEUE,
+                "monitor {id}: send queue full, skipping updates until it drains"
+            );
         }
         self.dropping = true;
         self.dropped += 1;

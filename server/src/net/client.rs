@@ -16,12 +16,13 @@ use tokio::net::TcpStream;
 use tokio::net::tcp::OwnedReadHalf;
 use tokio::sync::oneshot;
 use tokio_util::codec::FramedRead;
-use tracing::{debug, warn};
+use tracing::debug;
 
 use super::doorbell::{Doorbell, SyncFlag};
 use super::send::{SendQueue, write_loop};
 use super::{ClientId, ClientKind, Event, NetConfig, Outbox};
-use crate::sim::WARNING_LIMIT;
+use crate::client_warn;
+use crate::warnings::kind;
 
 /// Messages a client may have waiting in the simulation's inbox before its reader pauses.
 const INFLIGHT_LIMIT: usize = 64;
@@ -30,7 +31,6 @@ struct Conn {
     id: ClientId,
     kind: ClientKind,
     peer: SocketAddr,
-    warnings: u32,
 }
 
 impl Conn {
@@ -41,20 +41,10 @@ impl Conn {
         }
     }
 
-    fn warn(&mut self, what: std::fmt::Arguments<'_>) {
-        self.warnings = self.warnings.saturating_add(1);
-        let limit = WARNING_LIMIT;
-        if self.warnings <= limit {
-            warn!("{} {} ({}): {what}", self.label(), self.id, self.peer);
-        }
-        if self.warnings == limit {
-            warn!(
-                "{} {} ({}): further problems with this client are not logged",
-                self.label(),
-                self.id,
-                self.peer
-            );
-        }
+    /// Logs a problem with this client's input, summarised with others of its `kind`
+    /// ([`crate::warnings`]).
+    fn warn(&self, kind: &'static str, what: std::fmt::Arguments<'_>) {
+        client_warn!(kind, "{} {} ({}): {what}", self.label(), self.id, self.peer);
     }
 }
 
@@ -89,14 +79,9 @@ pub async fn run(
     bell.ring();
     let (stop_tx, stop_rx) = oneshot::channel();
     tokio::spawn(write_loop(queue, stop_tx));
-    let mut conn = Conn {
-        id,
-        kind,
-        peer,
-        warnings: 0,
-    };
+    let conn = Conn { id, kind, peer };
     read_loop(
-        &mut conn,
+        &conn,
         rd,
         &events,
         &inflight,
@@ -110,7 +95,7 @@ pub async fn run(
 }
 
 async fn read_loop(
-    conn: &mut Conn,
+    conn: &Conn,
     rd: OwnedReadHalf,
     events: &Sender<Event>,
     inflight: &AtomicUsize,
@@ -153,7 +138,7 @@ async fn read_loop(
                 return;
             }
             Some(Err(e)) => {
-                conn.warn(format_args!("{e}; closing the connection"));
+                conn.warn(kind::FRAME, format_args!("{e}; closing the connection"));
                 return;
             }
         };
@@ -189,17 +174,53 @@ fn snippet(frame: &[u8]) -> String {
     s
 }
 
-fn agent_event(conn: &mut Conn, frame: &[u8]) -> Option<Event> {
-    let commands = valid_commands(conn, frame, Command::parse_message(frame), "command")?;
-    Some(Event::Agent {
+/// An agent's message as SimSpark reads it ([`Command::read_message`]): the commands it acts
+/// on, each liberty taken logged; a broken message keeps the commands before the break.
+fn agent_event(conn: &Conn, frame: &[u8]) -> Option<Event> {
+    let message = Command::read_message(frame);
+    if let Some(e) = &message.broken {
+        conn.warn(
+            kind::MALFORMED,
+            format_args!(
+                "message broken ({e}): the commands after the break ignored, those before kept, in {:?}",
+                snippet(frame)
+            ),
+        );
+    }
+    let mut commands = Vec::with_capacity(message.commands.len());
+    for r in message.commands {
+        match r {
+            Ok(read) => {
+                if !read.forgiven.is_empty() {
+                    conn.warn(
+                        kind::LENIENT,
+                        format_args!(
+                            "{}: {}; carried out as SimSpark does",
+                            read.command.name(),
+                            read.notes()
+                        ),
+                    );
+                }
+                commands.push(read.command);
+            }
+            Err(e) => conn.warn(
+                kind::COMMAND,
+                format_args!("command ignored ({e}) in {:?}", snippet(frame)),
+            ),
+        }
+    }
+    (!commands.is_empty()).then_some(Event::Agent {
         client: conn.id,
         commands,
     })
 }
 
-fn monitor_event(conn: &mut Conn, frame: &[u8], trainer_on: bool) -> Option<Event> {
+fn monitor_event(conn: &Conn, frame: &[u8], trainer_on: bool) -> Option<Event> {
     let Ok(text) = std::str::from_utf8(frame) else {
-        conn.warn(format_args!("message is not UTF-8, ignored"));
+        conn.warn(
+            kind::MALFORMED,
+            format_args!("message is not UTF-8, ignored"),
+        );
         return None;
     };
     let parsed = trainer::parse_commands(text);
@@ -208,12 +229,16 @@ fn monitor_event(conn: &mut Conn, frame: &[u8], trainer_on: bool) -> Option<Even
     // simulation; with --no-trainer only a monitor's own requests pass.
     commands.retain(|c| {
         if matches!(c, TrainerCommand::Unknown(_)) {
-            conn.warn(format_args!("unknown trainer command {c} ignored"));
+            conn.warn(
+                kind::COMMAND,
+                format_args!("unknown trainer command {c} ignored"),
+            );
             false
         } else if !trainer_on && !monitor_request(c) {
-            conn.warn(format_args!(
-                "trainer commands are off (--no-trainer): {c} refused"
-            ));
+            conn.warn(
+                kind::COMMAND,
+                format_args!("trainer commands are off (--no-trainer): {c} refused"),
+            );
             false
         } else {
             true
@@ -240,7 +265,7 @@ fn monitor_request(c: &TrainerCommand) -> bool {
 /// The commands of one message that parsed; a log line for the message if it is not
 /// s-expressions at all, and one for each command that is bad. `None` when nothing is left.
 fn valid_commands<T>(
-    conn: &mut Conn,
+    conn: &Conn,
     frame: &[u8],
     parsed: Result<Vec<Result<T, ParseError>>, ParseError>,
     what: &str,
@@ -248,10 +273,10 @@ fn valid_commands<T>(
     let results = match parsed {
         Ok(r) => r,
         Err(e) => {
-            conn.warn(format_args!(
-                "malformed message ignored ({e}): {:?}",
-                snippet(frame)
-            ));
+            conn.warn(
+                kind::MALFORMED,
+                format_args!("malformed message ignored ({e}): {:?}", snippet(frame)),
+            );
             return None;
         }
     };
@@ -259,7 +284,10 @@ fn valid_commands<T>(
     for r in results {
         match r {
             Ok(c) => commands.push(c),
-            Err(e) => conn.warn(format_args!("{what} ignored ({e}) in {:?}", snippet(frame))),
+            Err(e) => conn.warn(
+                kind::COMMAND,
+                format_args!("{what} ignored ({e}) in {:?}", snippet(frame)),
+            ),
         }
     }
     (!commands.is_empty()).then_some(commands)

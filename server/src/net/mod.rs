@@ -28,7 +28,6 @@ use std::sync::mpsc::Sender;
 use std::time::Duration;
 
 use tokio::net::TcpListener;
-use tracing::warn;
 
 pub use doorbell::Doorbell;
 pub use event::{ClientId, ClientKind, Delivery, Event, Outbox};
@@ -113,7 +112,10 @@ async fn accept_loop(
             }
             Err(e) => {
                 // Out of descriptors and the like: wait a little instead of spinning.
-                warn!("{kind:?} port: accept failed: {e}");
+                crate::client_warn!(
+                    crate::warnings::kind::ACCEPT,
+                    "{kind:?} port: accept failed: {e}"
+                );
                 tokio::time::sleep(Duration::from_millis(20)).await;
             }
         }

@@ -124,6 +124,7 @@ pub fn run(args: &ReplayArgs, flags: &Flags) -> Result<(), ReplayError> {
         trainer: config.trainer,
     };
     let stop = Arc::new(Notify::new());
+    runtime.spawn(crate::warnings::flush_every_interval());
     runtime.block_on(async {
         tokio::select! {
             () = accept_loop(listener, timeline, playback, Arc::clone(&stop)) => {}
@@ -131,6 +132,7 @@ pub fn run(args: &ReplayArgs, flags: &Flags) -> Result<(), ReplayError> {
         }
     });
     runtime.shutdown_background();
+    crate::warnings::global().flush(true);
     Ok(())
 }
 
@@ -155,7 +157,7 @@ async fn accept_loop(
                 ));
             }
             Err(e) => {
-                warn!("replay: accept failed: {e}");
+                crate::client_warn!(crate::warnings::kind::ACCEPT, "replay: accept failed: {e}");
                 tokio::time::sleep(Duration::from_millis(20)).await;
             }
         }

@@ -16,10 +16,11 @@ use tokio::net::tcp::{OwnedReadHalf, OwnedWriteHalf};
 use tokio::sync::Notify;
 use tokio::time::Instant;
 use tokio_util::codec::FramedRead;
-use tracing::{debug, info, warn};
+use tracing::{debug, info};
 
 use super::{Playback, Timeline};
-use crate::sim::WARNING_LIMIT;
+use crate::client_warn;
+use crate::warnings::kind;
 
 /// Longest wait between two lines (a tiny speed is a pause, in effect).
 const MAX_INTERVAL: Duration = Duration::from_secs(86_400);
@@ -41,7 +42,6 @@ struct Player {
     playing: bool,
     speed: f64,
     next: Instant,
-    warnings: u32,
     /// `(killsim)` accepted (not with `--no-trainer`).
     trainer: bool,
     out: OwnedWriteHalf,
@@ -53,14 +53,14 @@ impl Player {
         Duration::try_from_secs_f64(secs).map_or(MAX_INTERVAL, |d| d.min(MAX_INTERVAL))
     }
 
-    fn warn(&mut self, what: std::fmt::Arguments<'_>) {
-        self.warnings = self.warnings.saturating_add(1);
-        if self.warnings <= WARNING_LIMIT {
-            warn!(
-                "replay monitor {} ({}): {what}",
-                self.client.id, self.client.peer
-            );
-        }
+    /// Logs a problem with this monitor's input, summarised with the others of its `kind`.
+    fn warn(&self, kind: &'static str, what: std::fmt::Arguments<'_>) {
+        client_warn!(
+            kind,
+            "replay monitor {} ({}): {what}",
+            self.client.id,
+            self.client.peer
+        );
     }
 
     async fn send(&mut self, payload: &Bytes) -> std::io::Result<()> {
@@ -87,7 +87,7 @@ impl Player {
                 self.send(&full).await?;
                 self.at = k;
             }
-            Err(e) => self.warn(format_args!("cannot show line {k}: {e}")),
+            Err(e) => self.warn(kind::COMMAND, format_args!("cannot show line {k}: {e}")),
         }
         Ok(())
     }
@@ -137,36 +137,46 @@ impl Player {
             }
             ReplayCommand::RequestFullState => self.jump(self.at).await?,
             ReplayCommand::KillSim if !self.trainer => {
-                self.warn(format_args!(
-                    "trainer commands are off (--no-trainer): (killsim) refused"
-                ));
+                self.warn(
+                    kind::COMMAND,
+                    format_args!("trainer commands are off (--no-trainer): (killsim) refused"),
+                );
             }
             ReplayCommand::KillSim => {
                 info!("replay monitor {}: killsim", self.client.id);
                 stop.notify_one();
             }
             ReplayCommand::Ignored => {}
-            other => self.warn(format_args!("{other} is not a replay command, ignored")),
+            other => self.warn(
+                kind::COMMAND,
+                format_args!("{other} is not a replay command, ignored"),
+            ),
         }
         Ok(())
     }
 
     async fn message(&mut self, frame: &[u8], stop: &Notify) -> std::io::Result<()> {
         let Ok(text) = std::str::from_utf8(frame) else {
-            self.warn(format_args!("message is not UTF-8, ignored"));
+            self.warn(
+                kind::MALFORMED,
+                format_args!("message is not UTF-8, ignored"),
+            );
             return Ok(());
         };
         let commands = match parse_replay_commands(text) {
             Ok(c) => c,
             Err(e) => {
-                self.warn(format_args!("malformed message ignored ({e})"));
+                self.warn(
+                    kind::MALFORMED,
+                    format_args!("malformed message ignored ({e})"),
+                );
                 return Ok(());
             }
         };
         for c in commands {
             match c {
                 Ok(c) => self.command(c, stop).await?,
-                Err(e) => self.warn(format_args!("replay command ignored ({e})")),
+                Err(e) => self.warn(kind::COMMAND, format_args!("replay command ignored ({e})")),
             }
         }
         Ok(())
@@ -205,7 +215,7 @@ async fn play(p: &mut Player, frames: &mut Frames, stop: &Notify) -> std::io::Re
             frame = frames.next() => match frame {
                 Some(Ok(f)) => p.message(&f, stop).await?,
                 Some(Err(e)) => {
-                    p.warn(format_args!("{e}; closing the connection"));
+                    p.warn(kind::FRAME, format_args!("{e}; closing the connection"));
                     return Ok(());
                 }
                 None => return Ok(()),
@@ -232,7 +242,6 @@ pub(super) async fn serve(
         playing: !playback.paused,
         speed: playback.speed,
         next: Instant::now(),
-        warnings: 0,
         trainer: playback.trainer,
         out: wr,
     };

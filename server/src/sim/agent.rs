@@ -7,18 +7,16 @@ use std::time::Instant;
 use bytes::Bytes;
 use spark_protocol::agent::{Command, Side};
 use spark_rsg::PhysicsView;
-use tracing::{debug, warn};
+use tracing::debug;
 
 use smol_str::SmolStr;
 
 use super::hear::{Ears, check_message};
 use super::vision::Eye;
+use crate::client_warn;
 use crate::net::{ClientId, Delivery, Outbox};
+use crate::warnings::kind;
 use crate::world::RobotId;
-
-/// Log lines about one client's input before the rest are suppressed, so a client sending
-/// garbage in a loop cannot flood the log.
-pub const WARNING_LIMIT: u32 = 20;
 
 /// Refusals reported to an agent in one perception ([`Agent::refuse`]).
 pub const ERROR_REPORTS_PER_CYCLE: usize = 4;
@@ -64,8 +62,6 @@ pub struct Agent {
     pub dropping: bool,
     /// Messages dropped so far.
     pub dropped: u64,
-    /// Log lines written about this client.
-    pub warnings: u32,
     /// Refusals to report in the next perception (effector, why), at most
     /// [`ERROR_REPORTS_PER_CYCLE`].
     pub errors: Vec<(&'static str, String)>,
@@ -105,7 +101,6 @@ impl Agent {
             held: None,
             dropping: false,
             dropped: 0,
-            warnings: 0,
             errors: Vec::new(),
             closed: false,
             say: None,
@@ -117,26 +112,23 @@ impl Agent {
 
     /// Logs a refused command like [`Agent::warn`] and reports it to the agent in its next
     /// perception (a few per cycle: a flood of bad commands cannot grow the message).
-    pub fn refuse(&mut self, effector: &'static str, why: std::fmt::Arguments<'_>) {
+    pub fn refuse(
+        &mut self,
+        kind: &'static str,
+        effector: &'static str,
+        why: std::fmt::Arguments<'_>,
+    ) {
         let text = why.to_string();
-        self.warn(format_args!("{effector} refused: {text}"));
+        self.warn(kind, format_args!("{effector} refused: {text}"));
         if self.errors.len() < ERROR_REPORTS_PER_CYCLE {
             self.errors.push((effector, text));
         }
     }
 
-    /// Logs a problem with this client's input (up to [`WARNING_LIMIT`] lines).
-    pub fn warn(&mut self, what: std::fmt::Arguments<'_>) {
-        self.warnings = self.warnings.saturating_add(1);
-        if self.warnings <= WARNING_LIMIT {
-            warn!("agent {} ({}): {what}", self.id, self.peer);
-        }
-        if self.warnings == WARNING_LIMIT {
-            warn!(
-                "agent {} ({}): further problems with this client are not logged",
-                self.id, self.peer
-            );
-        }
+    /// Logs a problem with this client's input, summarised with the others of its `kind`
+    /// ([`kind`], [`crate::warnings`]).
+    pub fn warn(&self, kind: &'static str, what: std::fmt::Arguments<'_>) {
+        client_warn!(kind, "agent {} ({}): {what}", self.id, self.peer);
     }
 
     /// Whether the agent holds up a sync-mode cycle: it has a robot, was sent a perception
@@ -169,9 +161,9 @@ impl Agent {
             }
             Delivery::Dropped => {
                 if !self.dropping {
-                    warn!(
-                        "agent {} ({}): send queue full, dropping whole perceptions until it drains",
-                        self.id, self.peer
+                    self.warn(
+                        kind::SEND_QUEUE,
+                        format_args!("send queue full, dropping whole perceptions until it drains"),
                     );
                 }
                 self.dropping = true;
@@ -194,9 +186,10 @@ impl Agent {
             Command::Syn => self.synced = true,
             Command::Scene { path, params } => {
                 if self.robot.is_some() || self.scene.is_some() {
-                    self.warn(format_args!(
-                        "second scene {path} ignored (one robot per agent)"
-                    ));
+                    self.warn(
+                        kind::SCENE,
+                        format_args!("second scene {path} ignored (one robot per agent)"),
+                    );
                     return;
                 }
                 match load(&path, &params) {
@@ -204,24 +197,34 @@ impl Agent {
                         self.robot_type = model.robot_type().unwrap_or(0);
                         self.scene = Some(model);
                     }
-                    Err(e) => self.warn(format_args!("scene {path} {params:?} refused: {e}")),
+                    Err(e) => self.warn(
+                        kind::SCENE,
+                        format_args!("scene {path} {params:?} refused: {e}"),
+                    ),
                 }
             }
             c @ (Command::Init { .. }
             | Command::Beam { .. }
             | Command::Hinge { .. }
-            | Command::Universal { .. }) => {
+            | Command::Universal { .. }
+            | Command::Joint { .. }) => {
                 if self.robot.is_none() && self.scene.is_none() {
-                    self.warn(format_args!("{c} before scene ignored (no robot yet)"));
+                    self.warn(
+                        kind::NO_EFFECTOR,
+                        format_args!("{c} before scene ignored (no robot yet)"),
+                    );
                 } else {
                     self.actions.push(c);
                 }
             }
             Command::Say(message) => {
                 if self.robot.is_none() && self.scene.is_none() {
-                    self.warn(format_args!("say before scene ignored (no robot yet)"));
+                    self.warn(
+                        kind::NO_EFFECTOR,
+                        format_args!("say before scene ignored (no robot yet)"),
+                    );
                 } else if let Err(e) = check_message(&message) {
-                    self.warn(format_args!("say {message} dropped: {e}"));
+                    self.warn(kind::SAY, format_args!("say {message} dropped: {e}"));
                 } else {
                     // One message per cycle, the last one said (SimSpark keeps the last).
                     self.say = Some(message);
@@ -229,12 +232,18 @@ impl Agent {
             }
             Command::Pass => {
                 if self.robot.is_none() && self.scene.is_none() {
-                    self.warn(format_args!("pass before scene ignored (no robot yet)"));
+                    self.warn(
+                        kind::NO_EFFECTOR,
+                        format_args!("pass before scene ignored (no robot yet)"),
+                    );
                 } else {
                     self.pass = true;
                 }
             }
-            other => self.warn(format_args!("unknown effector {other} ignored")),
+            other => self.warn(
+                kind::NO_EFFECTOR,
+                format_args!("unknown effector {other} ignored"),
+            ),
         }
     }
 }

@@ -3,8 +3,10 @@
 use spark_protocol::agent::{Command, Side};
 use tracing::{debug, warn};
 
-use super::{CYCLE, Sim};
+use super::{Agent, CYCLE, Sim};
 use crate::game::Player;
+use crate::warnings::kind;
+use crate::world::{RobotId, World, WorldError};
 
 /// Field half-length and half-width (§5.1): beam clamps x to the own half and y to the field.
 const HALF_LENGTH: f64 = 15.0;
@@ -29,6 +31,45 @@ pub fn beam_to_world(side: Option<Side>, x: f64, y: f64, rot: f64) -> (f64, f64,
     match side {
         Some(Side::Right) => (-x, -y, rot + 90.0),
         _ => (x, y, rot - 90.0),
+    }
+}
+
+/// A joint command as SimSpark's joint effectors take it: a hinge joint reads the first
+/// number as its velocity, a universal joint the first two (one is not enough for it), and
+/// the rest is ignored with a warning.
+fn drive_joint(world: &mut World, robot: RobotId, a: &Agent, name: &str, values: &[f64]) {
+    let Some(&first) = values.first() else {
+        return;
+    };
+    let taken = match world.set_hinge_velocity(robot, name, simspark_speed(first)) {
+        Err(WorldError::WrongJointKind { .. }) if values.len() >= 2 => {
+            let both = [simspark_speed(values[0]), simspark_speed(values[1])];
+            world.set_universal_velocity(robot, name, both).map(|()| 2)
+        }
+        other => other.map(|()| 1),
+    };
+    match taken {
+        Ok(n) if n < values.len() => a.warn(
+            kind::LENIENT,
+            format_args!(
+                "({name} ...): {} numbers for a joint that takes {n}: the first {n} taken as \
+                 its velocity, the rest ignored, as SimSpark does",
+                values.len()
+            ),
+        ),
+        Ok(_) => {}
+        Err(e) => a.warn(kind::JOINT, format_args!("({name} ...) ignored: {e}")),
+    }
+}
+
+/// The velocity SimSpark's clamp writes for a number: NaN is the lowest (it fails the
+/// `v > 0` test and loses the `max(v, -max)`), infinities the extremes; finite for the world,
+/// which clamps it to the joint's top speed.
+fn simspark_speed(v: f64) -> f64 {
+    if v.is_nan() {
+        f64::MIN
+    } else {
+        v.clamp(f64::MIN, f64::MAX)
     }
 }
 
@@ -82,7 +123,7 @@ impl Sim {
                         a.visual = models.visual(&model);
                     }
                     Err(e) => {
-                        a.warn(format_args!("robot could not be built: {e}"));
+                        a.warn(kind::BUILD, format_args!("robot could not be built: {e}"));
                         a.actions.clear();
                     }
                 }
@@ -102,7 +143,7 @@ impl Sim {
                                 let (x, y, yaw) = reg.place;
                                 world.place_standing(robot, x, y, yaw);
                             }
-                            Err(e) => a.refuse("init", format_args!("{e}")),
+                            Err(e) => a.refuse(kind::INIT, "init", format_args!("{e}")),
                         }
                     }
                     Command::Beam { .. } if !beam_allowed => {
@@ -114,18 +155,20 @@ impl Sim {
                                 beam_to_world(a.registration.map(|(s, _)| s), x, y, rot);
                             world.place_standing(robot, x, y, yaw);
                         } else {
-                            a.warn(format_args!("beam with a non-finite value ignored"));
+                            a.warn(
+                                kind::BEAM,
+                                format_args!("beam with a non-finite value ignored"),
+                            );
                         }
                     }
                     Command::Hinge { name, velocity } => {
-                        if let Err(e) = world.set_hinge_velocity(robot, &name, velocity) {
-                            a.warn(format_args!("({name} {velocity}) ignored: {e}"));
-                        }
+                        drive_joint(world, robot, a, &name, &[velocity]);
                     }
                     Command::Universal { name, velocities } => {
-                        if let Err(e) = world.set_universal_velocity(robot, &name, velocities) {
-                            a.warn(format_args!("({name} ...) ignored: {e}"));
-                        }
+                        drive_joint(world, robot, a, &name, &velocities);
+                    }
+                    Command::Joint { name, values } => {
+                        drive_joint(world, robot, a, &name, &values);
                     }
                     other => warn!("agent {}: unexpected queued command {other}", a.id),
                 }
@@ -159,7 +202,7 @@ impl Sim {
                 continue;
             }
             let Some(me) = a.robot.and_then(|r| players.iter().find(|p| p.robot == r)) else {
-                a.warn(format_args!("pass without a team ignored"));
+                a.warn(kind::PASS, format_args!("pass without a team ignored"));
                 continue;
             };
             if let Err(e) = self.game.request_pass(&self.world, &players, me) {

@@ -183,9 +183,10 @@ impl Sim {
                 continue;
             };
             let Some((side, _)) = a.registration else {
-                a.warn(format_args!(
-                    "say {message} before a successful init dropped (no team)"
-                ));
+                a.warn(
+                    crate::warnings::kind::SAY,
+                    format_args!("say {message} before a successful init dropped (no team)"),
+                );
                 continue;
             };
             let Some(team) = self.teams.name(side).cloned() else {

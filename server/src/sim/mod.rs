@@ -37,9 +37,9 @@ use std::time::{Duration, Instant};
 
 use spark_protocol::agent::Percept;
 use spark_protocol::trainer::TrainerCommand;
-use tracing::{debug, info, warn};
+use tracing::{debug, info};
 
-pub use agent::{Agent, WARNING_LIMIT};
+pub use agent::Agent;
 pub use pacing::{Lateness, PHASE_NAMES, Phases};
 
 use crate::config::Config;
@@ -336,11 +336,12 @@ impl Sim {
         for a in self.agents.values_mut().filter(|a| a.blocks()) {
             let expiry = a.last_heard.max(a.awaiting_since) + timeout;
             if now >= expiry {
-                warn!(
-                    "agent {} ({}): no (syn) for {:.1} s in sync mode, disconnecting",
-                    a.id,
-                    a.peer,
-                    timeout.as_secs_f64()
+                a.warn(
+                    crate::warnings::kind::SYNC_TIMEOUT,
+                    format_args!(
+                        "no (syn) for {:.1} s in sync mode, disconnecting",
+                        timeout.as_secs_f64()
+                    ),
                 );
                 a.close();
                 self.stats.sync_timeouts += 1;

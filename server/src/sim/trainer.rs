@@ -4,10 +4,12 @@
 
 use spark_protocol::agent::Side;
 use spark_protocol::trainer::{Selection, Target, Team, TrainerCommand};
-use tracing::{debug, info, warn};
+use tracing::{debug, info};
 
 use super::Sim;
+use crate::client_warn;
 use crate::net::ClientId;
+use crate::warnings::kind::TRAINER;
 use crate::world::RobotId;
 
 fn side_of(team: Team) -> Option<Side> {
@@ -41,7 +43,10 @@ impl Sim {
                     return;
                 };
                 let Some(robot) = self.robot_of(team, unum) else {
-                    warn!("monitor {monitor}: no robot {team} {unum}, agent command ignored");
+                    client_warn!(
+                        TRAINER,
+                        "monitor {monitor}: no robot {team} {unum}, agent command ignored"
+                    );
                     return;
                 };
                 if let Some(pos) = cmd.pos {
@@ -75,14 +80,18 @@ impl Sim {
                         ))
                     });
                     if let Err(e) = self.world.set_pose(robot, &radians, j.standing, torso) {
-                        warn!(
+                        client_warn!(
+                            TRAINER,
                             "monitor {monitor}: setJoints for agent {} refused: {e}",
                             a.id
                         );
                     }
                 }
                 if !any {
-                    warn!("monitor {monitor}: setJoints matches no robot, ignored");
+                    client_warn!(
+                        TRAINER,
+                        "monitor {monitor}: setJoints matches no robot, ignored"
+                    );
                 }
             }
             TrainerCommand::GroundTruth { target, enable } => {
@@ -98,7 +107,10 @@ impl Sim {
             TrainerCommand::Kill(target) => {
                 // Unlike SimSpark (§10.1 item 9) the connection is closed with the robot.
                 let Some(who) = self.target_of(&target) else {
-                    warn!("monitor {monitor}: kill without a player (none selected), ignored");
+                    client_warn!(
+                        TRAINER,
+                        "monitor {monitor}: kill without a player (none selected), ignored"
+                    );
                     return;
                 };
                 for a in self.agents.values_mut() {
@@ -128,7 +140,10 @@ impl Sim {
                 if t.is_finite() && t >= 0.0 {
                     self.game.set_time(t);
                 } else {
-                    warn!("monitor {monitor}: time {t} refused (needs a finite T >= 0)");
+                    client_warn!(
+                        TRAINER,
+                        "monitor {monitor}: time {t} refused (needs a finite T >= 0)"
+                    );
                 }
             }
             TrainerCommand::Score { left, right } => self.game.set_score(left, right),
@@ -138,7 +153,10 @@ impl Sim {
                     .target_of(&target)
                     .and_then(|w| players.iter().find(|p| (p.side, p.unum) == w))
                 else {
-                    warn!("monitor {monitor}: repos names no robot (or none is selected), ignored");
+                    client_warn!(
+                        TRAINER,
+                        "monitor {monitor}: repos names no robot (or none is selected), ignored"
+                    );
                     return;
                 };
                 crate::game::place::repos(&mut self.world, &players, p, self.game.rules());
@@ -169,7 +187,10 @@ impl Sim {
             Selection::Player { team, unum } => {
                 let want = side_of(team).map(|s| (s, unum));
                 if want.is_none_or(|w| !all.contains(&w)) {
-                    warn!("monitor {monitor}: select {team} {unum}: no such player");
+                    client_warn!(
+                        TRAINER,
+                        "monitor {monitor}: select {team} {unum}: no such player"
+                    );
                 }
                 want.filter(|w| all.contains(w))
             }
@@ -196,7 +217,10 @@ impl Sim {
             .selected
             .and_then(|w| players.iter().find(|p| (p.side, p.unum) == w))
         else {
-            warn!("monitor {monitor}: agent command without a player and none selected, ignored");
+            client_warn!(
+                TRAINER,
+                "monitor {monitor}: agent command without a player and none selected, ignored"
+            );
             return;
         };
         let rules = *self.game.rules();

@@ -25,17 +25,27 @@ fuzz_target!(|data: &[u8]| {
         let again = Perception::parse(text.as_bytes()).expect("formatted perception parses");
         assert_eq!(again.to_string(), text);
     }
-    if let Ok(commands) = Command::parse_message(data) {
-        let commands: Vec<Command> = commands.into_iter().flatten().collect();
-        let mut text = String::new();
-        Command::write_message(&commands, &mut text);
-        let again: Vec<Command> = Command::parse_message(text.as_bytes())
-            .expect("formatted commands parse")
-            .into_iter()
-            .collect::<Result<_, _>>()
-            .expect("every formatted command parses");
-        assert_eq!(again, commands);
+    let read = Command::read_message(data);
+    if let Some(e) = &read.broken {
+        assert!(e.offset <= data.len());
     }
+    let commands: Vec<Command> = read
+        .commands
+        .into_iter()
+        .flatten()
+        .map(|r| r.command)
+        .collect();
+    let mut text = String::new();
+    Command::write_message(&commands, &mut text);
+    let again: Vec<Command> = Command::parse_message(text.as_bytes())
+        .expect("formatted commands parse")
+        .into_iter()
+        .collect::<Result<_, _>>()
+        .expect("every formatted command parses");
+    // Compared as written: a NaN SimSpark's atof read is not equal to itself.
+    let mut text2 = String::new();
+    Command::write_message(&again, &mut text2);
+    assert_eq!(text2, text);
     if let Ok(m) = MonitorMessage::parse_bytes(data) {
         let mut text = String::new();
         m.write(&mut text);

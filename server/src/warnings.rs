@@ -10,7 +10,7 @@
 //! when it stops).
 //!
 //! Use it for anything one client can trigger per message or per connection:
-//! `client_warn!("bad frame from an agent", "agent {id} ({peer}): {e}")`.
+//! `client_warn!(kind::FRAME, "agent {id} ({peer}): {e}")`.
 
 use std::collections::HashMap;
 use std::fmt;
@@ -178,20 +178,12 @@ impl Summary {
         out
     }
 
-    /// Logs a warning of `kind` (in full or counted, see the module doc).
-    pub fn warn(&self, kind: &'static str, what: fmt::Arguments<'_>) {
-        let (verdict, due) = self.note(kind, Instant::now());
-        if let Some(p) = due {
-            tracing::warn!("{p}");
-        }
-        match verdict {
-            Verdict::Full { last_full: false } => tracing::warn!("{what}"),
-            Verdict::Full { last_full: true } => tracing::warn!(
-                "{what} [more of this kind ({kind}) are counted, a line every {:.0} s]",
-                self.interval.as_secs_f64()
-            ),
-            Verdict::Counted => {}
-        }
+    /// The note on the last full line of a kind before its warnings are counted.
+    pub fn counting_note(&self, kind: &'static str) -> String {
+        format!(
+            "[more of this kind ({kind}) are counted, a line every {:.0} s]",
+            self.interval.as_secs_f64()
+        )
     }
 
     /// Logs the counts due now (`all`: every pending count, e.g. when the server stops).
@@ -232,13 +224,26 @@ pub async fn flush_every_interval() {
     }
 }
 
-/// Logs a warning a client caused, summarised by kind ([`global`]):
-/// `client_warn!("bad frame from an agent", "agent {id}: {e}")`.
+/// Logs a warning a client caused, summarised by kind ([`global`]), under the caller's
+/// module as its target: `client_warn!(kind::FRAME, "agent {id}: {e}")`.
 #[macro_export]
 macro_rules! client_warn {
-    ($kind:expr, $($arg:tt)+) => {
-        $crate::warnings::global().warn($kind, format_args!($($arg)+))
-    };
+    ($kind:expr, $($arg:tt)+) => {{
+        let summary = $crate::warnings::global();
+        let (verdict, due) = summary.note($kind, ::std::time::Instant::now());
+        if let Some(pending) = due {
+            ::tracing::warn!("{pending}");
+        }
+        match verdict {
+            $crate::warnings::Verdict::Full { last_full: false } => ::tracing::warn!($($arg)+),
+            $crate::warnings::Verdict::Full { last_full: true } => ::tracing::warn!(
+                "{} {}",
+                format_args!($($arg)+),
+                summary.counting_note($kind)
+            ),
+            $crate::warnings::Verdict::Counted => {}
+        }
+    }};
 }
 
 #[cfg(test)]

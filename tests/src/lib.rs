@@ -286,6 +286,43 @@ pub fn handshake(server: &Server, scene: &str, unum: u32, team: &str) -> (Client
     (c, first)
 }
 
+/// Connects and inits agents `(team, unum)` one after another on a sync-mode server (each
+/// built robot is stepped along until the next one is in), every one with a type-0 Nao.
+pub fn agents(server: &Server, who: &[(&str, u32)]) -> Vec<Client> {
+    let mut clients: Vec<Client> = Vec::new();
+    for (team, unum) in who {
+        let mut c = server.agent();
+        c.send("(scene rsg/agent/nao/nao.rsg)");
+        std::thread::sleep(Duration::from_millis(50));
+        for o in &mut clients {
+            o.send("(syn)");
+        }
+        for o in &mut clients {
+            o.recv();
+        }
+        c.recv();
+        c.send(&format!("(init (unum {unum})(teamname {team}))(syn)"));
+        for o in &mut clients {
+            o.send("(syn)");
+        }
+        for o in &mut clients {
+            o.recv();
+        }
+        c.recv();
+        clients.push(c);
+    }
+    clients
+}
+
+/// One sync cycle: every agent sends its commands (and `(syn)`), then every perception is
+/// read.
+pub fn step(clients: &mut [Client], commands: &[&str]) -> Vec<Perception> {
+    for (i, c) in clients.iter_mut().enumerate() {
+        c.send(&format!("{}(syn)", commands.get(i).copied().unwrap_or("")));
+    }
+    clients.iter_mut().map(|c| c.recv()).collect()
+}
+
 /// The value of hinge joint `name` in a perception, degrees.
 pub fn joint(p: &Perception, name: &str) -> f64 {
     p.joint_angle(name)

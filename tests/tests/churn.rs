@@ -173,7 +173,8 @@ fn garbage_next_to_a_sync_stream() {
     let log = server.log();
     for needle in [
         "malformed message",
-        "finite number",
+        "read as NaN (C's atof)",
+        "non-finite value ignored",
         "unknown effector",
         "second scene",
         "outside 1-11",

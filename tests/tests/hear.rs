@@ -4,43 +4,8 @@
 
 use std::time::Duration;
 
-use spark_e2e::{Client, Server};
+use spark_e2e::{Client, Server, agents, step};
 use spark_protocol::agent::{Hear, Perception, Speaker};
-
-/// Connects and inits agents `(team, unum)` one after another in sync mode.
-fn agents(server: &Server, who: &[(&str, u32)]) -> Vec<Client> {
-    let mut clients: Vec<Client> = Vec::new();
-    for (team, unum) in who {
-        let mut c = server.agent();
-        c.send("(scene rsg/agent/nao/nao.rsg)");
-        std::thread::sleep(Duration::from_millis(50));
-        for o in &mut clients {
-            o.send("(syn)");
-        }
-        for o in &mut clients {
-            o.recv();
-        }
-        c.recv();
-        c.send(&format!("(init (unum {unum})(teamname {team}))(syn)"));
-        for o in &mut clients {
-            o.send("(syn)");
-        }
-        for o in &mut clients {
-            o.recv();
-        }
-        c.recv();
-        clients.push(c);
-    }
-    clients
-}
-
-/// One cycle: every agent sends its commands (and `(syn)`), then every perception is read.
-fn step(clients: &mut [Client], commands: &[&str]) -> Vec<Perception> {
-    for (i, c) in clients.iter_mut().enumerate() {
-        c.send(&format!("{}(syn)", commands.get(i).copied().unwrap_or("")));
-    }
-    clients.iter_mut().map(|c| c.recv()).collect()
-}
 
 fn heard(p: &Perception) -> Vec<Hear> {
     p.hear().cloned().collect()

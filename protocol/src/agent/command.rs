@@ -116,10 +116,10 @@ impl Command {
         match self {
             Command::Scene { path, params } => {
                 out.push_str("(scene ");
-                out.push_str(path);
+                write_word(out, path);
                 for p in params {
                     out.push(' ');
-                    out.push_str(p);
+                    write_word(out, p);
                 }
                 out.push(')');
             }
@@ -134,7 +134,7 @@ impl Command {
                     } else {
                         " (teamname "
                     });
-                    out.push_str(team);
+                    write_word(out, team);
                     out.push(')');
                 }
                 out.push(')');
@@ -158,7 +158,7 @@ impl Command {
             }
             Command::Say(message) => {
                 out.push_str("(say ");
-                out.push_str(message);
+                write_word(out, message);
                 out.push(')');
             }
             Command::Syn => out.push_str("(syn)"),
@@ -194,5 +194,17 @@ impl fmt::Display for Command {
         let mut out = String::new();
         self.write(&mut out);
         f.write_str(&out)
+    }
+}
+
+/// A word as a bare atom, or in double quotes if it cannot be one (a quoted word read from an
+/// agent, kept as its raw content), so it reads back the same.
+fn write_word(out: &mut String, word: &str) {
+    if crate::sexp::is_plain_atom(word) {
+        out.push_str(word);
+    } else {
+        out.push('"');
+        out.push_str(word);
+        out.push('"');
     }
 }

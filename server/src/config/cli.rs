@@ -292,7 +292,7 @@ mod tests {
             }
         }
         // Not a network flag: only where the server itself runs.
-        let e = parse("replay game.log --sync").err().expect("refused");
+        let e = parse("replay game.log --sync").expect_err("refused");
         assert!(e.to_string().contains("--sync has no effect"), "{e}");
         assert!(parse("--sync --agent-port 3100").is_ok());
     }

@@ -182,7 +182,7 @@ fn agent_event(conn: &Conn, frame: &[u8]) -> Option<Event> {
         conn.warn(
             kind::MALFORMED,
             format_args!(
-                "message broken ({e}): the commands after the break ignored, those before kept, in {:?}",
+                "malformed message ({e}): the commands before the break kept, the rest ignored, in {:?}",
                 snippet(frame)
             ),
         );
@@ -195,7 +195,7 @@ fn agent_event(conn: &Conn, frame: &[u8]) -> Option<Event> {
                     conn.warn(
                         kind::LENIENT,
                         format_args!(
-                            "{}: {}; carried out as SimSpark does",
+                            "{}: {}, as SimSpark reads it",
                             read.command.name(),
                             read.notes()
                         ),

@@ -157,7 +157,7 @@ impl Sim {
                         } else {
                             a.warn(
                                 kind::BEAM,
-                                format_args!("beam with a non-finite value ignored"),
+                                format_args!("beam with a non-finite value ignored (as SimSpark)"),
                             );
                         }
                     }

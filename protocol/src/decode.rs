@@ -1,11 +1,11 @@
 //! Small helpers shared by the typed decoders: reading numbers, atoms and named sub-lists out
 //! of an [`Expr`], each failure a located [`ParseError`].
 //!
-//! Number policy (SimSpark uses C's `atof`, which reads garbage as 0): Spark-RS reads every
-//! numeric field strictly with [`parse_f64`]; a field that is not a decimal number is an error
-//! naming the field, and NaN or infinity cannot be written in that grammar at all. Integer
-//! fields accept an integral decimal (`7` or `7.0`) and refuse `3.7`, where SimSpark would
-//! truncate.
+//! Number policy for perceptions and trainer commands (SimSpark uses C's `atof`, which reads
+//! garbage as 0): every numeric field is read strictly with [`parse_f64`]; a field that is not
+//! a decimal number is an error naming the field, and NaN or infinity cannot be written in
+//! that grammar at all. Integer fields accept an integral decimal (`7` or `7.0`) and refuse
+//! `3.7`. Agent commands are read as SimSpark reads them instead (`agent::lenient`).
 
 use crate::error::{ErrorKind, Found, ParseError};
 use crate::number::parse_f64;

@@ -104,7 +104,7 @@ fn garbage_and_silent_monitors_do_not_stop_a_22_agent_game() {
         "the silent monitor was really backed up"
     );
     assert!(
-        log.contains("malformed message ignored"),
+        log.contains("malformed message ("),
         "garbage was read and logged"
     );
     assert!(sent > 100, "garbage sent: {sent}");

@@ -3,8 +3,8 @@
 //! the log in full and a count for the rest, written when the server stops, so every one is
 //! accounted for and the log stays short.
 
-use std::io::Write;
-use std::net::TcpStream;
+use std::io::{Read, Write};
+use std::net::{Shutdown, TcpStream};
 use std::time::Duration;
 
 use spark_e2e::Server;
@@ -46,9 +46,13 @@ fn a_thousand_aborted_connections_write_a_few_lines_and_a_count() {
         };
         let mut s = TcpStream::connect(addr).expect("connect");
         s.write_all(&[0, 0, 0, 9, b'(', b's']).expect("write");
+        // The server closes the connection once it has read the cut frame (and warned):
+        // waiting for that keeps every warning before the stop.
+        s.shutdown(Shutdown::Write).expect("shutdown");
+        s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+        let mut rest = Vec::new();
+        let _ = s.read_to_end(&mut rest);
     }
-    // Every connection has been read to its end before the server is stopped.
-    std::thread::sleep(Duration::from_millis(500));
     let log = stop(server);
     let (shown, counted) = shown_and_counted(
         &log,
@@ -70,15 +74,14 @@ fn a_thousand_aborted_connections_write_a_few_lines_and_a_count() {
 #[test]
 fn one_client_sending_garbage_in_a_loop_is_summarised() {
     let server = Server::start(&["--sync", "--no-real-time"]);
-    let mut a = server.agent();
-    let mut m = server.monitor();
-    for _ in 0..500 {
-        a.send("(((");
-        m.send(")(");
+    for (mut c, garbage) in [(server.agent(), "((("), (server.monitor(), ")(")] {
+        for _ in 0..500 {
+            c.send(garbage);
+        }
+        // Read to the end once the server closes: every message has been read by then.
+        c.stream.shutdown(Shutdown::Write).expect("shutdown");
+        let _ = c.stream.read_to_end(&mut Vec::new());
     }
-    // Both have been read (the connections stay open and answer).
-    a.send("(scene rsg/agent/nao/nao.rsg)");
-    a.recv();
     let log = stop(server);
     let (shown, counted) =
         shown_and_counted(&log, "malformed message", "malformed message from a client");

@@ -11,7 +11,7 @@ use std::time::Duration;
 use futures::StreamExt;
 use spark_protocol::agent::Command;
 use spark_protocol::trainer::TrainerCommand;
-use spark_protocol::{FrameCodec, FrameError, ParseError, trainer};
+use spark_protocol::{Document, FrameCodec, FrameError, ParseError, trainer};
 use tokio::net::TcpStream;
 use tokio::net::tcp::OwnedReadHalf;
 use tokio::sync::oneshot;
@@ -178,53 +178,40 @@ fn snippet(frame: &[u8]) -> String {
 /// on, each liberty taken logged; a broken message keeps the commands before the break.
 fn agent_event(conn: &Conn, frame: &[u8]) -> Option<Event> {
     let message = Command::read_message(frame);
-    if let Some(e) = &message.broken {
-        conn.warn(
-            kind::MALFORMED,
-            format_args!(
-                "malformed message ({e}): the commands before the break kept, the rest ignored, in {:?}",
-                snippet(frame)
-            ),
-        );
-    }
-    let mut commands = Vec::with_capacity(message.commands.len());
-    for r in message.commands {
-        match r {
-            Ok(read) => {
-                if !read.forgiven.is_empty() {
-                    conn.warn(
-                        kind::LENIENT,
-                        format_args!(
-                            "{}: {}, as SimSpark reads it",
-                            read.command.name(),
-                            read.notes()
-                        ),
-                    );
-                }
-                commands.push(read.command);
+    let reads = readable(conn, frame, message.commands, message.broken, "command");
+    let commands: Vec<Command> = reads
+        .into_iter()
+        .map(|read| {
+            if !read.forgiven.is_empty() {
+                conn.warn(
+                    kind::LENIENT,
+                    format_args!(
+                        "{}: {}, as SimSpark reads it",
+                        read.command.name(),
+                        read.notes()
+                    ),
+                );
             }
-            Err(e) => conn.warn(
-                kind::COMMAND,
-                format_args!("command ignored ({e}) in {:?}", snippet(frame)),
-            ),
-        }
-    }
+            read.command
+        })
+        .collect();
     (!commands.is_empty()).then_some(Event::Agent {
         client: conn.id,
         commands,
     })
 }
 
+/// A monitor's message: the trainer commands before any break in it (as SimSpark's parser
+/// stops there), without the unknown ones and, with `--no-trainer`, the refused ones.
 fn monitor_event(conn: &Conn, frame: &[u8], trainer_on: bool) -> Option<Event> {
-    let Ok(text) = std::str::from_utf8(frame) else {
-        conn.warn(
-            kind::MALFORMED,
-            format_args!("message is not UTF-8, ignored"),
-        );
-        return None;
-    };
-    let parsed = trainer::parse_commands(text);
-    let mut commands = valid_commands(conn, frame, parsed, "trainer command")?;
+    let (doc, broken) = Document::parse_leading(frame);
+    let mut commands = readable(
+        conn,
+        frame,
+        trainer::commands_of(&doc),
+        broken,
+        "trainer command",
+    );
     // Unknown commands are ignored (as SimSpark does) here, so they never reach the
     // simulation; with --no-trainer only a monitor's own requests pass.
     commands.retain(|c| {
@@ -244,13 +231,42 @@ fn monitor_event(conn: &Conn, frame: &[u8], trainer_on: bool) -> Option<Event> {
             true
         }
     });
-    if commands.is_empty() {
-        return None;
-    }
-    Some(Event::Trainer {
+    (!commands.is_empty()).then_some(Event::Trainer {
         client: conn.id,
         commands,
     })
+}
+
+/// The commands of one message that read, with a log line for a break in the message (the
+/// commands after it are lost) and one for each command that does not read.
+fn readable<T>(
+    conn: &Conn,
+    frame: &[u8],
+    results: Vec<Result<T, ParseError>>,
+    broken: Option<ParseError>,
+    what: &str,
+) -> Vec<T> {
+    if let Some(e) = broken {
+        conn.warn(
+            kind::MALFORMED,
+            format_args!(
+                "malformed message ({e}): the {what}s before the break kept, the rest ignored, in {:?}",
+                snippet(frame)
+            ),
+        );
+    }
+    results
+        .into_iter()
+        .filter_map(|r| {
+            r.map_err(|e| {
+                conn.warn(
+                    kind::COMMAND,
+                    format_args!("{what} ignored ({e}) in {:?}", snippet(frame)),
+                );
+            })
+            .ok()
+        })
+        .collect()
 }
 
 /// Whether a command is a monitor's own request, which `--no-trainer` lets through: it asks
@@ -260,35 +276,4 @@ fn monitor_request(c: &TrainerCommand) -> bool {
         c,
         TrainerCommand::Init | TrainerCommand::RequestFullState | TrainerCommand::GetAck
     )
-}
-
-/// The commands of one message that parsed; a log line for the message if it is not
-/// s-expressions at all, and one for each command that is bad. `None` when nothing is left.
-fn valid_commands<T>(
-    conn: &Conn,
-    frame: &[u8],
-    parsed: Result<Vec<Result<T, ParseError>>, ParseError>,
-    what: &str,
-) -> Option<Vec<T>> {
-    let results = match parsed {
-        Ok(r) => r,
-        Err(e) => {
-            conn.warn(
-                kind::MALFORMED,
-                format_args!("malformed message ignored ({e}): {:?}", snippet(frame)),
-            );
-            return None;
-        }
-    };
-    let mut commands = Vec::with_capacity(results.len());
-    for r in results {
-        match r {
-            Ok(c) => commands.push(c),
-            Err(e) => conn.warn(
-                kind::COMMAND,
-                format_args!("{what} ignored ({e}) in {:?}", snippet(frame)),
-            ),
-        }
-    }
-    (!commands.is_empty()).then_some(commands)
 }

@@ -2,13 +2,15 @@
 //! writer task per client, framing with [`spark_protocol::FrameCodec`].
 //!
 //! Readers parse what arrives (so the simulation thread only gets typed commands) and log
-//! every problem with the client's id and address. What is wrong decides the response:
+//! every problem with the client's id and address, summarised by kind
+//! ([`crate::warnings`]). What is wrong decides the response:
 //!
 //! | input | response |
 //! |---|---|
 //! | frame longer than `--max-frame-len` (1 MiB), truncated frame at close, read error | connection closed |
-//! | malformed s-expression, invalid UTF-8 on the monitor port | that message ignored |
-//! | a command that does not parse (NaN, inf, garbage numbers, wrong arity) | that command ignored, the rest of the message kept |
+//! | a message that stops being s-expressions (unclosed list or string, stray `)`, invalid UTF-8) | the commands before the break kept, the rest ignored |
+//! | an agent command SimSpark reads in its own way (extra arguments, `atof` numbers, quoted words) | read as SimSpark reads it, one warning |
+//! | a command SimSpark drops (a list where a value belongs, a missing value) | that command ignored, the rest of the message kept |
 //! | a trainer command with `--no-trainer` (all but `init`, `reqfullstate`, `getAck`) | that command refused |
 //!
 //! Writers send whole frames from a bounded queue; the simulation drops a whole message when a

@@ -63,6 +63,9 @@ fn extra_arguments_are_ignored_after_what_the_effector_reads() {
         [Forgiven::Extra { count: 2, .. }]
     ));
     assert!(one("(he1 1)").forgiven.is_empty(), "the protocol form");
+    // No number first: not a joint command, nothing forgiven (the server names it unknown).
+    let none = one("(he1 (1) 2)");
+    assert!(matches!(none.command, Command::Unknown(_)) && none.forgiven.is_empty());
 }
 
 #[test]

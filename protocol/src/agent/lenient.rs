@@ -25,7 +25,7 @@ use super::Command;
 use crate::decode::next;
 use crate::error::{ErrorKind, Found, ParseError};
 use crate::number::{atof, parse_f64};
-use crate::sexp::{Document, Expr};
+use crate::sexp::{Document, Expr, is_plain_atom};
 
 /// A liberty SimSpark's reading takes with a command it acts on.
 #[derive(Debug, Clone, PartialEq)]
@@ -268,12 +268,11 @@ fn read_init(e: Expr<'_, '_>, notes: &mut Vec<Forgiven>) -> Result<Command, Pars
         None => None,
     };
     let team = match team_part.and_then(|p| value(p, "team name", notes)) {
-        Some(v) => match word(v, "team name", notes) {
-            Ok(w) => Some(w),
-            Err(_) => {
-                notes.push(Forgiven::NoValue { what: "team name" });
-                None
-            }
+        // A quoted name with spaces or parentheses would break every message that names the
+        // team (SimSpark writes it as it is): refused.
+        Some(v) => match word(v, "team name", notes)? {
+            w if is_plain_atom(&w) => Some(w),
+            _ => return Err(v.expected("a team name without spaces, parentheses or quotes")),
         },
         None => None,
     };
@@ -341,35 +340,47 @@ fn read_joint(
     notes: &mut Vec<Forgiven>,
 ) -> Result<Command, ParseError> {
     let mut args = e.args();
-    let mut values: Vec<f64> = Vec::new();
+    // The first two numbers in place (every Nao command has one), more only if they come.
+    let mut first = [0.0; 2];
+    let mut more: Vec<f64> = Vec::new();
+    let mut count = 0;
     let mut rest = args.clone();
     while let Some(a) = args.next() {
         if a.is_list() {
             break;
         }
-        values.push(number(a, "joint velocity", notes)?);
+        let v = number(a, "joint velocity", notes)?;
+        match first.get_mut(count) {
+            Some(slot) => *slot = v,
+            None => {
+                if more.is_empty() {
+                    more.extend_from_slice(&first);
+                }
+                more.push(v);
+            }
+        }
+        count += 1;
         rest = args.clone();
     }
     let name = SmolStr::new(name);
-    Ok(match values.as_slice() {
-        [] => Command::Unknown(e.to_sexp()),
-        [velocity] => {
-            extra(&mut rest, "the joint velocity", notes);
-            Command::Hinge {
-                name,
-                velocity: *velocity,
-            }
-        }
-        [a, b] => {
-            extra(&mut rest, "the joint velocities", notes);
-            Command::Universal {
-                name,
-                velocities: [*a, *b],
-            }
-        }
-        _ => {
-            extra(&mut rest, "the joint velocities", notes);
-            Command::Joint { name, values }
-        }
+    let after = if count == 1 {
+        "the joint velocity"
+    } else {
+        "the joint velocities"
+    };
+    if count > 0 {
+        extra(&mut rest, after, notes);
+    }
+    Ok(match count {
+        0 => Command::Unknown(e.to_sexp()),
+        1 => Command::Hinge {
+            name,
+            velocity: first[0],
+        },
+        2 => Command::Universal {
+            name,
+            velocities: first,
+        },
+        _ => Command::Joint { name, values: more },
     })
 }

@@ -20,7 +20,9 @@
 //! response `W = K⁻¹ Bᵀ` (one substitution per row) gives the Schur complement
 //! `B W + cfm/h`, a dense system of their size only.
 
-use nalgebra::{Cholesky, Matrix6, Vector6};
+use nalgebra::{Matrix6, Vector6};
+
+use super::linalg::spd_inverse6;
 
 use super::body::Body;
 use super::rows::{RowSet, Status};
@@ -71,6 +73,13 @@ pub(crate) struct TreeSolver {
     b_n: Vec<Vector6<f64>>,
     jac: Vec<(Matrix6<f64>, Matrix6<f64>)>,
     free_rows: Vec<[usize; 6]>,
+    /// Whether the blocks below hold this step's factorisation (cleared by `build`), and the
+    /// free rows and right-hand sides it was made with, for refactoring only what changed.
+    factored: bool,
+    prev_free: Vec<[usize; 6]>,
+    prev_b: Vec<Vector6<f64>>,
+    refactor: Vec<bool>,
+    reforward: Vec<bool>,
     /// Per node: D⁻¹, G = D⁻¹ K_{n,parent}, the forward and the final solution.
     dinv: Vec<Matrix6<f64>>,
     g: Vec<Matrix6<f64>>,
@@ -143,6 +152,7 @@ impl TreeSolver {
         self.seen_con.clear();
         self.seen_con.resize(nc, false);
         self.cut.clear();
+        self.factored = false;
         if nb == 0 {
             return true;
         }
@@ -370,39 +380,60 @@ impl TreeSolver {
                 self.b_n[n] = self.rhs[b];
             }
         }
-        self.dinv.clear();
-        self.dinv.resize(nn, Matrix6::zeros());
-        self.g.clear();
-        self.g.resize(nn, Matrix6::zeros());
-        self.y.clear();
-        self.y.resize(nn, Vector6::zeros());
         // Factor leaves first, with the forward sweep of the solve:
         //   D_n = K_nn − Σ_c K_{c,n}ᵀ G_c,   y_n = b_n − Σ_c G_cᵀ y_c,   G_n = D_n⁻¹ K_{n,p}.
-        for n in (0..nn).rev() {
-            let mut d = self.k_nn[n];
-            let mut y = self.b_n[n];
-            for ci in self.child_start[n]..self.child_start[n + 1] {
-                let c = self.children[ci];
-                let kcn = self.coupling(island, set, c, n);
-                d -= kcn.transpose() * self.g[c];
-                y -= self.g[c].transpose() * self.y[c];
-            }
-            let negative = matches!(self.nodes[n], Node::Con(_));
-            let inv = if negative {
-                Cholesky::new(-d).map(|ch| -ch.inverse())
-            } else {
-                Cholesky::new(d).map(|ch| ch.inverse())
-            };
-            let Some(inv) = inv else {
-                return false;
-            };
-            self.dinv[n] = inv;
-            self.y[n] = y;
-            if n > 0 {
-                let knp = self.coupling(island, set, n, self.parent[n]);
-                self.g[n] = inv * knp;
+        // A later round of the same step changes only the rows whose status moved, so only
+        // their nodes and the nodes above them are factored again (a path to the root, a
+        // fraction of the tree); nodes whose right-hand side alone changed redo only y.
+        let incremental = self.factored && self.prev_free.len() == nn;
+        if !incremental {
+            self.dinv.clear();
+            self.dinv.resize(nn, Matrix6::zeros());
+            self.g.clear();
+            self.g.resize(nn, Matrix6::zeros());
+            self.y.clear();
+            self.y.resize(nn, Vector6::zeros());
+        }
+        self.refactor.clear();
+        self.refactor.resize(nn, !incremental);
+        self.reforward.clear();
+        self.reforward.resize(nn, !incremental);
+        if incremental {
+            for n in 0..nn {
+                if self.free_rows[n] != self.prev_free[n] {
+                    self.refactor[n] = true;
+                    // A body below a changed constraint couples to it through new rows.
+                    for ci in self.child_start[n]..self.child_start[n + 1] {
+                        self.refactor[self.children[ci]] = true;
+                    }
+                }
+                if self.b_n[n] != self.prev_b[n] {
+                    self.reforward[n] = true;
+                }
             }
         }
+        for n in (0..nn).rev() {
+            if self.refactor[n] {
+                if !self.factor_node(island, set, n) {
+                    self.factored = false;
+                    return false;
+                }
+            } else if self.reforward[n] {
+                self.forward_node(n);
+            } else {
+                continue;
+            }
+            if n > 0 {
+                let p = self.parent[n];
+                if self.refactor[n] {
+                    self.refactor[p] = true;
+                }
+                self.reforward[p] = true;
+            }
+        }
+        self.prev_free.clone_from(&self.free_rows);
+        self.prev_b.clone_from(&self.b_n);
+        self.factored = true;
         // z = D⁻¹ y, then root first x_n = z_n − G_n x_parent.
         self.x.clear();
         self.x.resize(nn, Vector6::zeros());
@@ -431,6 +462,45 @@ impl TreeSolver {
             }
         }
         true
+    }
+
+    /// Factors node `n` from its children (its D⁻¹, G and forward value y); `false` if its
+    /// pivot block is not definite.
+    fn factor_node(&mut self, island: &IslandView<'_>, set: &RowSet, n: usize) -> bool {
+        let mut d = self.k_nn[n];
+        let mut y = self.b_n[n];
+        for ci in self.child_start[n]..self.child_start[n + 1] {
+            let c = self.children[ci];
+            let kcn = self.coupling(island, set, c, n);
+            d -= kcn.transpose() * self.g[c];
+            y -= self.g[c].transpose() * self.y[c];
+        }
+        let inv = if matches!(self.nodes[n], Node::Con(_)) {
+            spd_inverse6(&-d).map(|m| -m)
+        } else {
+            spd_inverse6(&d)
+        };
+        let Some(inv) = inv else {
+            return false;
+        };
+        self.dinv[n] = inv;
+        self.y[n] = y;
+        if n > 0 {
+            let knp = self.coupling(island, set, n, self.parent[n]);
+            self.g[n] = inv * knp;
+        }
+        true
+    }
+
+    /// Node `n`'s forward value y from its right-hand side and its children, the
+    /// factorisation unchanged.
+    fn forward_node(&mut self, n: usize) {
+        let mut y = self.b_n[n];
+        for ci in self.child_start[n]..self.child_start[n + 1] {
+            let c = self.children[ci];
+            y -= self.g[c].transpose() * self.y[c];
+        }
+        self.y[n] = y;
     }
 
     /// Solves `K x = b` with the factorisation (forward leaves to root, then back).

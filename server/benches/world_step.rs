@@ -48,13 +48,24 @@ fn drive(world: &mut World, ids: &[RobotId], effectors: &[String], cycle: u64) {
     }
 }
 
-/// The profiled loop (kept out of line so callgrind can toggle on it).
+/// The profiled loop (kept out of line so callgrind can toggle on it). Returns the active-set
+/// rounds the steps took: a change that alters rounding changes how the robots fall, and
+/// with it the rounds, so instructions compare per round.
 #[inline(never)]
-fn measured_steps(world: &mut World, ids: &[RobotId], effectors: &[String], from: u64, n: u64) {
+fn measured_steps(
+    world: &mut World,
+    ids: &[RobotId],
+    effectors: &[String],
+    from: u64,
+    n: u64,
+) -> usize {
+    let mut rounds = 0;
     for cycle in from..from + n {
         drive(world, ids, effectors, cycle);
         world.step();
+        rounds += world.step_stats().rounds;
     }
+    rounds
 }
 
 fn profile(spec: &str) {
@@ -67,11 +78,12 @@ fn profile(spec: &str) {
         world.step();
     }
     let t0 = std::time::Instant::now();
-    measured_steps(&mut world, &ids, &effectors, 50, steps);
+    let rounds = measured_steps(&mut world, &ids, &effectors, 50, steps);
     let secs = t0.elapsed().as_secs_f64();
     eprintln!(
-        "{n} robots: {steps} moving steps in {secs:.3} s ({:.0} steps/s)",
-        steps as f64 / secs
+        "{n} robots: {steps} moving steps in {secs:.3} s ({:.0} steps/s), {:.2} solver rounds per robot step",
+        steps as f64 / secs,
+        rounds as f64 / (steps as f64 * n as f64)
     );
 }
 

@@ -1,5 +1,5 @@
-//! Cholesky factorisation and solve on row-major slices (the dense solver and the Schur
-//! complement of loop rows) and a fixed-size 6×6 inverse (the tree solver's blocks).
+//! Cholesky factorisation and solve on row-major slices, for the dense solver and the Schur
+//! complement of loop rows (sizes up to a few hundred, so plain loops serve).
 
 /// In-place Cholesky factorisation `A = L Lᵀ` of the symmetric positive definite `n×n` matrix
 /// in `a` (row-major; only the lower triangle is read, L is written there). `false` if a pivot
@@ -45,75 +45,9 @@ pub(crate) fn cholesky_solve(l: &[f64], n: usize, x: &mut [f64]) {
     }
 }
 
-/// The inverse of a symmetric positive definite 6×6 matrix (only its lower triangle is read),
-/// by Cholesky `A = L Lᵀ`, `M = L⁻¹`, `A⁻¹ = Mᵀ M`: the tree solver inverts one such block
-/// per node and round. Every loop runs over all six indices (the entries a triangular loop
-/// would skip are zero at that point, so the sums are the same) so that the compiler unrolls
-/// and vectorises them. `None` if a pivot is not positive.
-pub(crate) fn spd_inverse6(a: &nalgebra::Matrix6<f64>) -> Option<nalgebra::Matrix6<f64>> {
-    let mut l = [[0.0f64; 6]; 6];
-    for j in 0..6 {
-        let lj = l[j];
-        let d = a[(j, j)] - dot(&lj, &lj);
-        if !(d > 0.0 && d.is_finite()) {
-            return None;
-        }
-        let dj = d.sqrt();
-        l[j][j] = dj;
-        let inv = 1.0 / dj;
-        let lj = l[j];
-        for i in j + 1..6 {
-            l[i][j] = (a[(i, j)] - dot(&l[i], &lj)) * inv;
-        }
-    }
-    // M = L⁻¹, lower triangular; column by column below the diagonal.
-    let mut m = [[0.0f64; 6]; 6];
-    for i in 0..6 {
-        m[i][i] = 1.0 / l[i][i];
-    }
-    for i in 1..6 {
-        let inv = m[i][i];
-        let li = l[i];
-        let row: [f64; 6] = std::array::from_fn(|j| {
-            if j < i {
-                let col: [f64; 6] = std::array::from_fn(|k| m[k][j]);
-                -dot(&li, &col) * inv
-            } else {
-                m[i][j]
-            }
-        });
-        m[i] = row;
-    }
-    let mut out = nalgebra::Matrix6::zeros();
-    for i in 0..6 {
-        let ci: [f64; 6] = std::array::from_fn(|k| m[k][i]);
-        for j in 0..=i {
-            let cj: [f64; 6] = std::array::from_fn(|k| m[k][j]);
-            let s = dot(&ci, &cj);
-            out[(i, j)] = s;
-            out[(j, i)] = s;
-        }
-    }
-    Some(out)
-}
-
-#[inline(always)]
-fn dot(a: &[f64; 6], b: &[f64; 6]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn inverts_a_symmetric_positive_definite_6x6() {
-        let b = nalgebra::Matrix6::from_fn(|i, j| ((i * 5 + j * 3) % 7) as f64 - 3.0);
-        let a = b.transpose() * b + nalgebra::Matrix6::identity();
-        let inv = spd_inverse6(&a).unwrap();
-        assert!((a * inv - nalgebra::Matrix6::identity()).norm() < 1e-10);
-        assert!(spd_inverse6(&-a).is_none());
-    }
 
     #[test]
     fn solves_a_positive_definite_system() {

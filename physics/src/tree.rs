@@ -20,9 +20,7 @@
 //! response `W = K⁻¹ Bᵀ` (one substitution per row) gives the Schur complement
 //! `B W + cfm/h`, a dense system of their size only.
 
-use nalgebra::{Matrix6, Vector6};
-
-use super::linalg::spd_inverse6;
+use nalgebra::{Cholesky, Matrix6, Vector6};
 
 use super::body::Body;
 use super::rows::{RowSet, Status};
@@ -476,9 +474,9 @@ impl TreeSolver {
             y -= self.g[c].transpose() * self.y[c];
         }
         let inv = if matches!(self.nodes[n], Node::Con(_)) {
-            spd_inverse6(&-d).map(|m| -m)
+            Cholesky::new(-d).map(|ch| -ch.inverse())
         } else {
-            spd_inverse6(&d)
+            Cholesky::new(d).map(|ch| ch.inverse())
         };
         let Some(inv) = inv else {
             return false;

@@ -4,7 +4,7 @@
 //! 0`), so its layout is a contract kept here beside the protocol.
 //!
 //! ```text
-//! spark-server listening: agents 127.0.0.1:40001, monitors 127.0.0.1:40002, sync, no real time
+//! spark-server listening: agents 127.0.0.1:40001, monitors 127.0.0.1:40002, sync, no real time, exact timing
 //! ```
 
 use std::fmt;
@@ -12,6 +12,24 @@ use std::net::SocketAddr;
 
 /// The mode word of a server that holds the CPUs out of idle states (`--hold-cpus-awake`).
 pub const CPUS_HELD_AWAKE: &str = "CPUs held awake";
+
+/// The mode word of a server whose perception after an action shows its effect.
+pub const TIMING_EXACT: &str = "exact timing";
+
+/// The mode word of a server keeping SimSpark's timing: the one-cycle action lag and the
+/// accelerometer sampled before the step.
+pub const TIMING_SIMSPARK: &str = "simspark timing";
+
+/// The flags that bind `spark-server` to loopback on ports the system picks, which its
+/// startup line then names: what launchers and tests start a private server with.
+pub const LOOPBACK_FREE_PORTS: [&str; 6] = [
+    "--bind",
+    "127.0.0.1",
+    "--agent-port",
+    "0",
+    "--monitor-port",
+    "0",
+];
 
 const PREFIX: &str = "spark-server listening: agents ";
 const MONITORS: &str = ", monitors ";

@@ -10,17 +10,16 @@
 mod realtime;
 mod setup;
 
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{BufReader, Write};
 use std::net::{SocketAddr, TcpStream};
-use std::process::{Child, Command, Stdio};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use clap::Args;
-use spark_protocol::startup::StartupLine;
 use spark_rsg::SearchPath;
 
+use crate::child::{ChildError, ChildServer, frame, recv};
 use crate::config::{Flags, LogFlags};
 use crate::world::{World, WorldConfig};
 pub use setup::Setup;
@@ -207,34 +206,6 @@ fn bare_physics(n: usize, cycles: u64, robot_type: u8) -> Result<Bare, BenchErro
     })
 }
 
-/// The server child; dropping it asks it to stop with `(killsim)` on the monitor port (so a
-/// wrapping profiler writes its report) and kills it if it has not ended in a while.
-struct ServerProcess {
-    child: Child,
-    monitor: Option<SocketAddr>,
-    /// Its startup line says it holds the CPUs awake (`crate::cpu_wake`).
-    cpus_awake: bool,
-}
-
-impl Drop for ServerProcess {
-    fn drop(&mut self) {
-        if let Some(addr) = self.monitor
-            && let Ok(mut s) = TcpStream::connect(addr)
-            && s.write_all(&frame("(killsim)")).is_ok()
-        {
-            let end = Instant::now() + Duration::from_secs(60);
-            while Instant::now() < end {
-                if let Ok(Some(_)) = self.child.try_wait() {
-                    return;
-                }
-                std::thread::sleep(Duration::from_millis(20));
-            }
-        }
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
 /// What the server process has used so far, summed over its threads.
 #[derive(Debug, Clone, Copy, Default)]
 struct Usage {
@@ -293,65 +264,28 @@ pub const WRAP_ENV: &str = "SPARK_BENCH_WRAP";
 /// Environment variable with extra server flags (split at spaces), e.g. `--net-threads 1`.
 pub const ARGS_ENV: &str = "SPARK_BENCH_SERVER_ARGS";
 
-fn start_server(setup: Setup<'_>) -> Result<(ServerProcess, SocketAddr), BenchError> {
-    let exe = std::env::current_exe()?;
-    let wrap = std::env::var(WRAP_ENV).unwrap_or_default();
-    let mut words = wrap.split_whitespace();
-    let mut command = match words.next() {
-        Some(tool) => {
-            let mut c = Command::new(tool);
-            c.args(words).arg(exe);
-            c
-        }
-        None => Command::new(exe),
+/// The server under test: this binary in `--train` mode with the bench's network flags
+/// ([`Setup::child_args`]) and those of [`ARGS_ENV`], under the command of [`WRAP_ENV`].
+fn start_server(setup: Setup<'_>) -> Result<ChildServer, BenchError> {
+    let words = |var| -> Vec<String> {
+        std::env::var(var)
+            .unwrap_or_default()
+            .split_whitespace()
+            .map(str::to_owned)
+            .collect()
     };
-    let mut child = command
-        .args(setup.child_args())
-        .args(
-            std::env::var(ARGS_ENV)
-                .unwrap_or_default()
-                .split_whitespace(),
-        )
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
-        .spawn()?;
-    let stdout = child
-        .stdout
-        .take()
-        .ok_or_else(|| BenchError::Server("no stdout".into()))?;
-    let mut server = ServerProcess {
-        child,
-        monitor: None,
-        cpus_awake: false,
-    };
-    let mut line = String::new();
-    BufReader::new(stdout).read_line(&mut line)?;
-    let startup = StartupLine::parse(&line)
-        .ok_or_else(|| BenchError::Server(format!("unexpected startup line {line:?}")))?;
-    server.monitor = Some(startup.monitors);
-    server.cpus_awake = startup.has_mode(spark_protocol::startup::CPUS_HELD_AWAKE);
+    let mut args = setup.child_args();
+    args.extend(words(ARGS_ENV));
+    let server = ChildServer::start(&args, &words(WRAP_ENV)).map_err(|e| match e {
+        ChildError::Io(e) => BenchError::Io(e),
+        other => BenchError::Server(other.to_string()),
+    })?;
     tracing::info!(
         "bench: server listening: agents {}, monitors {}",
-        startup.agents,
-        startup.monitors
+        server.startup.agents,
+        server.startup.monitors
     );
-    let addr = startup.agents;
-    Ok((server, addr))
-}
-
-fn frame(payload: &str) -> Vec<u8> {
-    let mut f = Vec::with_capacity(4 + payload.len());
-    f.extend_from_slice(&(payload.len() as u32).to_be_bytes());
-    f.extend_from_slice(payload.as_bytes());
-    f
-}
-
-fn recv(stream: &mut impl Read, buf: &mut Vec<u8>) -> std::io::Result<()> {
-    let mut len = [0u8; 4];
-    stream.read_exact(&mut len)?;
-    buf.resize(u32::from_be_bytes(len) as usize, 0);
-    stream.read_exact(buf)
+    Ok(server)
 }
 
 /// What one served run measured, per cycle.
@@ -495,12 +429,12 @@ fn served(
     game: bool,
     setup: Setup<'_>,
 ) -> Result<Served, BenchError> {
-    let (server, addr) = start_server(setup)?;
-    let pid = server.child.id();
-    let agents = Agents::spawn(addr, n, robot_type, game, true)?;
+    let server = start_server(setup)?;
+    let pid = server.pid();
+    let agents = Agents::spawn(server.startup.agents, n, robot_type, game, true)?;
     // The trainer connection stays open for the run.
     let _trainer = if game {
-        Some(play_on(server.monitor)?)
+        Some(play_on(Some(server.startup.monitors))?)
     } else {
         None
     };
@@ -509,7 +443,9 @@ fn served(
     agents.wait_for(c0 + cycles)?;
     let (c1, u1, t1) = (agents.perceptions(), usage(pid)?, Instant::now());
     agents.stop();
-    let cpus_awake = server.cpus_awake;
+    let cpus_awake = server
+        .startup
+        .has_mode(spark_protocol::startup::CPUS_HELD_AWAKE);
     drop(server);
     agents.join();
     let done = (c1 - c0) as f64;

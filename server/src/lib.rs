@@ -4,8 +4,10 @@
 
 pub mod app;
 pub mod bench;
+pub mod child;
 pub mod config;
 pub mod cpu_wake;
+pub mod fidelity;
 pub mod game;
 pub mod monitor;
 pub mod net;

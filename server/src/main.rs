@@ -38,6 +38,19 @@ fn main() -> ExitCode {
                 spark_server::bench::run(args, &cli.flags, &cli.log),
             );
         }
+        Some(CliCommand::Fidelity(args)) => {
+            let done = spark_server::fidelity::run(args).and_then(|report| {
+                // The report is the one output on stdout.
+                let text = if args.json {
+                    report.json()?
+                } else {
+                    report.table()
+                };
+                println!("{text}");
+                Ok(())
+            });
+            return report("fidelity", done);
+        }
         Some(CliCommand::Replay(args)) => {
             return report("replay", spark_server::replay::run(args, &cli.flags));
         }

@@ -77,6 +77,14 @@ fn stale(bin: &Path) -> bool {
         .any(|t| t > built)
 }
 
+/// A recording from the real SimSpark in `../shared/reference/trajectories/` (read in place,
+/// never copied into the project).
+pub fn trajectory(file: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../shared/reference/trajectories")
+        .join(file)
+}
+
 /// A running server, killed when dropped.
 pub struct Server {
     child: Child,
@@ -104,14 +112,7 @@ impl Server {
             eprintln!("server log: {}", log_path.display());
         }
         let mut child = Command::new(server_binary())
-            .args([
-                "--bind",
-                "127.0.0.1",
-                "--agent-port",
-                "0",
-                "--monitor-port",
-                "0",
-            ])
+            .args(spark_protocol::startup::LOOPBACK_FREE_PORTS)
             .args(flags)
             .env("RUST_LOG", "info")
             .stdin(Stdio::null())

@@ -143,3 +143,77 @@ fn out_of_range_unum_is_refused_with_an_error_in_the_next_perception() {
     assert_eq!((gs.unum, gs.team), (Some(3), Some(Side::Left)));
     assert!(server.log().contains("init refused"), "{}", server.log());
 }
+
+/// The first `n` agent messages (`C` lines) and perceptions (`P` lines) of a recording.
+fn recorded_start(file: &str, n: usize) -> (Vec<String>, Vec<spark_protocol::agent::Perception>) {
+    let text = std::fs::read_to_string(spark_e2e::trajectory(file)).expect("recording");
+    let (mut commands, mut perceptions) = (Vec::new(), Vec::new());
+    for line in text.lines() {
+        match line.split_once('\t') {
+            Some(("C", c)) if commands.len() < n => commands.push(c.to_owned()),
+            Some(("P", p)) if perceptions.len() < n => perceptions
+                .push(spark_protocol::agent::Perception::parse(p.as_bytes()).expect("perception")),
+            _ => {}
+        }
+    }
+    (commands, perceptions)
+}
+
+/// The walks' agent logs in as it did on SimSpark: `(scene ...)`, then `(init ...)` without
+/// `(syn)`, then `(syn)`s. SimSpark answers because an agent counts as synced while fewer
+/// than five perceptions were sent to it (facts §1.6); so does Spark-RS in sync mode, and the
+/// init lands in the same cycle: its GS shows in the second perception with exact timing and
+/// in the third with SimSpark's, as recorded. (Were the init not answered, the agent would
+/// wait out the 30 s sync timeout and the test its 20 s receive timeout.)
+#[test]
+fn recorded_login_without_syn_is_answered() {
+    for file in [
+        "walk_t0.txt",
+        "walk_t1.txt",
+        "walk_t2.txt",
+        "walk_t3.txt",
+        "walk_t4.txt",
+    ] {
+        let (commands, recorded) = recorded_start(file, 5);
+        assert!(commands[1].starts_with("(init") && !commands[1].contains("(syn)"));
+        let recorded_at = recorded
+            .iter()
+            .position(|p| p.game_state().and_then(|g| g.unum).is_some())
+            .expect("the recording's GS names the player");
+        for (timing, shows_at) in [("exact", 1), ("simspark", 2)] {
+            let server = Server::start(&[
+                "--sync",
+                "--no-real-time",
+                "--timing",
+                timing,
+                "--sync-timeout",
+                "30",
+            ]);
+            let mut a = server.agent();
+            let mut got = Vec::new();
+            for c in &commands {
+                if !got.is_empty() || c.starts_with("(init") {
+                    got.push(a.recv());
+                }
+                a.send(c);
+            }
+            got.push(a.recv());
+            assert_eq!(got.len(), commands.len(), "{file} {timing}");
+            for w in got.windows(2) {
+                let (t0, t1) = (w[0].time().unwrap(), w[1].time().unwrap());
+                assert!(
+                    (t1 - t0 - 0.02).abs() < 1e-6,
+                    "{file} {timing}: {t0} then {t1}"
+                );
+            }
+            let at = got
+                .iter()
+                .position(|p| p.game_state().and_then(|g| g.unum).is_some());
+            assert_eq!(at, Some(shows_at), "{file} {timing}: GS with the unum");
+            assert_eq!(got[shows_at].game_state().unwrap().team, Some(Side::Left));
+            if timing == "simspark" {
+                assert_eq!(shows_at, recorded_at, "{file}: as on SimSpark");
+            }
+        }
+    }
+}

@@ -1,5 +1,6 @@
 //! Exact sync: a one-cycle `he1` command shows in the very next perception; with
-//! `--simspark-lag` in the one after, as in SimSpark's recorded lag probe.
+//! SimSpark's timing (`--timing simspark`, `--simspark-lag`) in the one after, as in SimSpark's
+//! recorded lag probe.
 
 use spark_e2e::{Server, handshake, joint};
 
@@ -40,4 +41,24 @@ fn simspark_lag_shows_it_one_perception_later() {
     );
     assert!((p2 - p0 - 2.29).abs() < 0.15, "P2 hj1 {p2}");
     assert!((p3 - p2).abs() < 0.1);
+}
+
+/// The startup line says which timing is in force: SimSpark's for a plain server (the
+/// competition setting existing agents were tuned on), exact in sync mode and with --train.
+#[test]
+fn startup_line_names_the_timing() {
+    use spark_protocol::startup::{StartupLine, TIMING_EXACT, TIMING_SIMSPARK};
+    for (flags, timing) in [
+        (&[][..], TIMING_SIMSPARK),
+        (&["--no-real-time"][..], TIMING_SIMSPARK),
+        (&["--exact"][..], TIMING_EXACT),
+        (&["--sync"][..], TIMING_EXACT),
+        (&["--train"][..], TIMING_EXACT),
+        (&["--train", "--simspark-lag"][..], TIMING_SIMSPARK),
+        (&["--sync", "--timing", "simspark"][..], TIMING_SIMSPARK),
+    ] {
+        let server = Server::start(flags);
+        let line = StartupLine::parse(&server.startup_line).expect("startup line");
+        assert!(line.has_mode(timing), "{flags:?}: {}", server.startup_line);
+    }
 }

@@ -41,6 +41,9 @@ use crate::sexp::{Document, Expr};
 
 use util::integer;
 
+/// Head of the acknowledgement predicate `(ack ID)` ([`MonitorMessage::ack`]).
+pub const ACK: &str = "ack";
+
 /// The scene part of a message.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Scene {
@@ -109,6 +112,37 @@ impl MonitorMessage {
                 partial::write_scene(out, nodes);
             }
         }
+    }
+
+    /// Spark-RS's answer to a trainer's `(ack ID)` ([`crate::trainer::TrainerCommand::Ack`]):
+    /// `((ack ID))(RDS 0 1)()`, a partial update with no nodes whose only game-state predicate
+    /// is `(ack ID)`. A monitor that does not know it sees nothing change (RoboViz skips
+    /// game-state predicates it does not know and applies an empty partial update as no
+    /// change; [`SceneState::update`] does the same once it has a full state), and only a
+    /// client that sent `(ack ID)` is ever sent one.
+    pub fn ack(id: &str) -> MonitorMessage {
+        MonitorMessage {
+            game_state: vec![GameStateItem::Other(crate::sexp::Sexp::List(vec![
+                crate::sexp::Sexp::Atom(ACK.to_owned()),
+                crate::sexp::Sexp::Atom(id.to_owned()),
+            ]))],
+            scene: Scene::Partial(Vec::new()),
+        }
+    }
+
+    /// The `ID` when this message is an acknowledgement ([`MonitorMessage::ack`]).
+    pub fn ack_id(&self) -> Option<&str> {
+        use crate::sexp::Sexp;
+        if !matches!(&self.scene, Scene::Partial(nodes) if nodes.is_empty()) {
+            return None;
+        }
+        self.game_state.iter().find_map(|item| match item {
+            GameStateItem::Other(Sexp::List(items)) => match items.as_slice() {
+                [Sexp::Atom(head), Sexp::Atom(id)] if head == ACK => Some(id.as_str()),
+                _ => None,
+            },
+            _ => None,
+        })
     }
 
     /// The message as a new string (prefer [`MonitorMessage::write`] into a reused buffer).

@@ -283,8 +283,16 @@ impl SceneState {
     }
 
     /// Takes in the next message. A partial update that does not fit leaves the scene as it
-    /// was (the game state is still updated) and returns the error.
+    /// was (the game state is still updated) and returns the error. After a full state, a
+    /// partial update with no nodes at all changes nothing, the game state included
+    /// (Spark-RS's acknowledgement, [`MonitorMessage::ack`]; a scene is never empty, so it
+    /// cannot be a real update).
     pub fn update(&mut self, message: MonitorMessage) -> Result<(), ApplyError> {
+        if self.scene.is_some()
+            && matches!(&message.scene, Scene::Partial(nodes) if nodes.is_empty())
+        {
+            return Ok(());
+        }
         self.game.update(&message.game_state);
         match message.scene {
             Scene::Full(nodes) => {

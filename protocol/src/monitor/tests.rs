@@ -262,3 +262,22 @@ fn a_scene_state_writes_back_the_full_state_it_was_given() {
     assert_eq!((torsos[0].0.team, torsos[0].0.unum), (Team::Left, 1));
     assert!(torsos[0].1[2] > 0.1, "{:?}", torsos[0].1);
 }
+
+#[test]
+fn acknowledgements_are_empty_partial_updates_that_change_nothing() {
+    let ack = round_trip("((ack 42))(RDS 0 1)()");
+    assert_eq!(ack, MonitorMessage::ack("42"));
+    assert_eq!(ack.ack_id(), Some("42"));
+    // A real update is never an acknowledgement, whatever its game state says.
+    let update = MonitorMessage::parse("((time 1)(ack 42))(RDS 0 1)((nd))").unwrap();
+    assert_eq!(update.ack_id(), None);
+    let full = MonitorMessage::parse(
+        "((time 2))(RSG 0 1)((nd TRF (SLT 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1)))",
+    )
+    .unwrap();
+    let mut state = SceneState::new();
+    state.update(full).unwrap();
+    let before = state.clone();
+    state.update(ack).unwrap();
+    assert_eq!(state, before);
+}

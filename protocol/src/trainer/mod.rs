@@ -12,7 +12,7 @@
 //!
 //! # Spark-RS extensions
 //!
-//! Two commands SimSpark does not have, for training (spark-server's README has the details):
+//! Three commands SimSpark does not have, for training (spark-server's README has the details):
 //!
 //! - `(setJoints (team T) (unum N) (NAME DEG)... [(standing 0|1)])`: [`JointAngles`], set joint
 //!   angles (degrees, by perceptor or effector name) with zero joint velocities in one cycle;
@@ -21,6 +21,11 @@
 //! - `(groundTruth [(team T)] [(unum N)] [(enable 0|1)])`: [`TrainerCommand::GroundTruth`],
 //!   add the torso's exact pose to the perceptions of the robots named (all robots when
 //!   neither team nor number is given; `enable` defaults to 1).
+//! - `(ack ID)`: [`TrainerCommand::Ack`], a request the server answers on the same connection
+//!   with [`crate::monitor::MonitorMessage::ack`] once every command sent before it has been
+//!   taken in for the next physics step: the trainer's commands then have a defined order
+//!   against an agent's `(syn)` sent after the answer. `ID` is one bare atom (at most
+//!   [`ACK_ID_MAX`] bytes), echoed back. SimSpark ignores the command and never answers.
 //!
 //! # Replay
 //!
@@ -50,6 +55,9 @@ use smol_str::SmolStr;
 use crate::error::ParseError;
 use crate::play_mode::PlayMode;
 use crate::sexp::{Document, Expr, Sexp};
+
+/// Longest `ID` of an `(ack ID)`, bytes.
+pub const ACK_ID_MAX: usize = 32;
 
 /// A team token: `Left`, `Right` or `None`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -237,6 +245,9 @@ pub enum TrainerCommand {
     KillSim,
     /// `(getAck)`: sets a flag; SimSpark never answers.
     GetAck,
+    /// Spark-RS extension `(ack ID)`: answer with [`crate::monitor::MonitorMessage::ack`]
+    /// once every command before it is taken in (see the module doc).
+    Ack(SmolStr),
     /// `(init)`: RoboViz sends it on connecting; the server ignores it.
     Init,
     /// Spark-RS extension `(setJoints ...)`: set joint angles with zero velocities.

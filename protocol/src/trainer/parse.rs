@@ -76,6 +76,7 @@ pub(super) fn command(e: Expr<'_, '_>) -> Result<TrainerCommand, ParseError> {
         "reqfullstate" => bare_command(e, TrainerCommand::RequestFullState)?,
         "killsim" => bare_command(e, TrainerCommand::KillSim)?,
         "getAck" => bare_command(e, TrainerCommand::GetAck)?,
+        "ack" => TrainerCommand::Ack(ack_id(e)?),
         "init" => bare_command(e, TrainerCommand::Init)?,
         "setJoints" => TrainerCommand::SetJoints(joint_angles(e)?),
         "groundTruth" => {
@@ -113,6 +114,16 @@ const AGENT_MOVE: [&str; 4] = [
     "agent move z (a finite number)",
     "agent move rotation (a finite number)",
 ];
+
+/// The `ID` of `(ack ID)`: one bare atom of at most [`super::ACK_ID_MAX`] bytes.
+fn ack_id(e: Expr<'_, '_>) -> Result<SmolStr, ParseError> {
+    let value = single(e, "ack id (one atom)")?;
+    let id = bare(value, "ack id (one atom)")?;
+    if id.len() > super::ACK_ID_MAX {
+        return Err(out_of_range(value, "ack id length"));
+    }
+    Ok(SmolStr::new(id))
+}
 
 fn bare_command(e: Expr<'_, '_>, command: TrainerCommand) -> Result<TrainerCommand, ParseError> {
     no_args(e)?;

@@ -122,3 +122,16 @@ fn ground_truth_extension() {
     assert!(TrainerCommand::parse("(groundTruth (enable yes))").is_err());
     assert!(TrainerCommand::parse("(groundTruth (colour red))").is_err());
 }
+
+#[test]
+fn ack_extension() {
+    let cmd = TrainerCommand::parse("(ack 17)").unwrap();
+    assert_eq!(cmd, TrainerCommand::Ack("17".into()));
+    assert_eq!(cmd.to_string(), "(ack 17)");
+    let long = "x".repeat(ACK_ID_MAX + 1);
+    for bad in ["(ack)", "(ack 1 2)", "(ack (1))", "(ack \"q\")"] {
+        assert!(TrainerCommand::parse(bad).is_err(), "{bad}");
+    }
+    let err = TrainerCommand::parse(&format!("(ack {long})")).unwrap_err();
+    assert!(err.to_string().contains("ack id length"), "{err}");
+}

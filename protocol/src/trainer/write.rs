@@ -75,6 +75,7 @@ pub(super) fn command(out: &mut String, command: &TrainerCommand) {
         TrainerCommand::RequestFullState => out.push_str("(reqfullstate)"),
         TrainerCommand::KillSim => out.push_str("(killsim)"),
         TrainerCommand::GetAck => out.push_str("(getAck)"),
+        TrainerCommand::Ack(id) => named_atom(out, "ack", id),
         TrainerCommand::Init => out.push_str("(init)"),
         TrainerCommand::SetJoints(j) => {
             out.push_str("(setJoints");

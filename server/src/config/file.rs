@@ -18,6 +18,7 @@ pub(super) struct FileConfig {
     pub(super) real_time: Option<bool>,
     pub(super) train: Option<bool>,
     pub(super) simspark_lag: Option<bool>,
+    pub(super) timing: Option<super::Timing>,
     pub(super) sync_timeout: Option<f64>,
     pub(super) send_queue: Option<usize>,
     pub(super) max_frame_len: Option<usize>,

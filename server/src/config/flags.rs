@@ -8,7 +8,7 @@ use std::time::Duration;
 use clap::{Args, Parser, Subcommand};
 
 use super::file::{FileConfig, read_file};
-use super::{Config, ConfigError, RuleSettings, rules};
+use super::{Config, ConfigError, RuleSettings, Timing, rules};
 
 /// `spark-server`: the command line.
 #[derive(Debug, Parser)]
@@ -38,6 +38,10 @@ pub enum CliCommand {
     /// --real-time, the cycle start lateness of the real-time loop instead. Its servers
     /// listen on free loopback ports unless the network flags say otherwise.
     Bench(crate::bench::BenchArgs),
+    /// Replay recordings from the real SimSpark (shared/reference/trajectories/*.txt)
+    /// against this binary started as a server with SimSpark's timing, and report how far its
+    /// answers are: joints, sensors, foot loads and strikes, torso and ball, the targets.
+    Fidelity(crate::fidelity::FidelityArgs),
     /// Serve a recorded game log on the monitor port (pause, step and seek by commands).
     Replay(crate::replay::ReplayArgs),
     /// Draw the scene at one moment of a game log into a PNG.
@@ -83,9 +87,21 @@ pub struct Flags {
     /// Let idle CPUs halt (after --train or a config file held them awake).
     #[arg(long)]
     pub no_hold_cpus_awake: bool,
-    /// Reproduce SimSpark's one-cycle action lag: a command shows two perceptions later.
-    #[arg(long)]
+    /// `exact`: the perception after an action shows its effect; `simspark`: SimSpark's
+    /// one-cycle action lag (a command shows two perceptions later) and ACC sampled before
+    /// the step [default: simspark, exact with --sync or --train].
+    #[arg(long, value_name = "exact|simspark")]
+    pub timing: Option<Timing>,
+    /// Exact timing (the same as --timing exact).
+    #[arg(long, conflicts_with_all = ["timing", "simspark_lag"])]
+    pub exact: bool,
+    /// SimSpark's timing (the same as --timing simspark).
+    #[arg(long, conflicts_with = "timing")]
     pub simspark_lag: bool,
+    /// Replace every joint's motor force limit (FMax) by N N·m: a deliberately wrong model,
+    /// for checking that the fidelity targets catch one.
+    #[arg(long, value_name = "N", hide = true)]
+    pub joint_fmax: Option<f64>,
     /// Sync mode: disconnect an agent silent for this many seconds [default: 10].
     #[arg(long, value_name = "SECONDS")]
     pub sync_timeout: Option<f64>,
@@ -184,9 +200,21 @@ impl Flags {
         if file.train == Some(true) {
             c.train_preset();
         }
-        layer!(file; bind, agent_port, monitor_port, sync, real_time, simspark_lag, send_queue,
+        layer!(file; bind, agent_port, monitor_port, sync, real_time, send_queue,
             max_frame_len, ground_truth, net_threads, vision_noise, seed, trainer, record_step,
             hold_cpus_awake, substeps, spawn, auto_disable);
+        // The timing: the file's `timing` or `simspark-lag`, then the flags; without either,
+        // the default for the resolved sync mode (below).
+        let file_lag = file
+            .simspark_lag
+            .map(|on| if on { Timing::SimSpark } else { Timing::Exact });
+        if file.timing.is_some() && file_lag.is_some() && file.timing != file_lag {
+            return Err(ConfigError::Invalid {
+                name: "timing",
+                why: "the file's timing and simspark-lag keys disagree",
+            });
+        }
+        let mut timing = file.timing.or(file_lag);
         if let Some(v) = file.sync_timeout {
             c.sync_timeout = timeout(v)?;
         }
@@ -202,6 +230,14 @@ impl Flags {
         }
         layer!(self; bind, agent_port, monitor_port, send_queue, max_frame_len, net_threads,
             vision_noise, seed, record_step, substeps, spawn, auto_disable);
+        if let Some(t) = self
+            .timing
+            .or(self.exact.then_some(Timing::Exact))
+            .or(self.simspark_lag.then_some(Timing::SimSpark))
+        {
+            timing = Some(t);
+        }
+        c.joint_fmax = self.joint_fmax;
         if let Some(v) = self.sync_timeout {
             c.sync_timeout = timeout(v)?;
         }
@@ -219,7 +255,6 @@ impl Flags {
                 self.no_hold_cpus_awake,
                 &mut c.hold_cpus_awake,
             ),
-            (self.simspark_lag, false, &mut c.simspark_lag),
             (self.ground_truth, false, &mut c.ground_truth),
             (false, self.no_trainer, &mut c.trainer),
         ] {
@@ -229,6 +264,13 @@ impl Flags {
             if off {
                 *setting = false;
             }
+        }
+        c.timing = timing.unwrap_or(Timing::default_for(c.sync));
+        if c.joint_fmax.is_some_and(|f| !(f.is_finite() && f > 0.0)) {
+            return Err(ConfigError::Invalid {
+                name: "joint-fmax",
+                why: "must be a positive number of N·m",
+            });
         }
         if !(1..=64).contains(&c.substeps) {
             return Err(ConfigError::Invalid {

@@ -13,9 +13,11 @@ mod cli;
 mod file;
 mod flags;
 mod rules;
+mod timing;
 pub use cli::{LogFlags, subcommand_flags};
 pub use flags::{Cli, CliCommand, Flags};
 pub use rules::RuleSettings;
+pub use timing::Timing;
 
 /// Everything the server needs to start.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,8 +32,9 @@ pub struct Config {
     pub sync: bool,
     /// Keep 50 cycles per second of wall time; off = run as fast as possible.
     pub real_time: bool,
-    /// Reproduce SimSpark's one-cycle action lag (§1.5) instead of exact sync.
-    pub simspark_lag: bool,
+    /// Exact timing or SimSpark's (action lag and accelerometer sampling); by default
+    /// SimSpark's without sync mode and exact with it ([`Timing::default_for`]).
+    pub timing: Timing,
     /// In sync mode, disconnect an agent silent for this long.
     pub sync_timeout: Duration,
     /// Perceptions queued per client before whole messages are dropped.
@@ -66,6 +69,10 @@ pub struct Config {
     /// Ask the kernel to keep idle CPUs from halting while the server runs
     /// ([`crate::cpu_wake`]); on with `--train`.
     pub hold_cpus_awake: bool,
+    /// Hidden `--joint-fmax`: every joint's motor force limit replaced by this, N·m
+    /// ([`crate::world::WorldConfig::fmax_override`]); a deliberately wrong model, for
+    /// checking that the fidelity targets catch one.
+    pub joint_fmax: Option<f64>,
 }
 
 impl Default for Config {
@@ -76,7 +83,7 @@ impl Default for Config {
             monitor_port: 3200,
             sync: false,
             real_time: true,
-            simspark_lag: false,
+            timing: Timing::default_for(false),
             sync_timeout: Duration::from_secs(10),
             send_queue: 64,
             max_frame_len: spark_protocol::codec::DEFAULT_MAX_FRAME_LEN,
@@ -93,6 +100,7 @@ impl Default for Config {
             auto_disable: crate::world::WorldConfig::default().auto_disable,
             rules: crate::game::Rules::default(),
             hold_cpus_awake: false,
+            joint_fmax: None,
         }
     }
 }
@@ -100,14 +108,15 @@ impl Default for Config {
 impl Config {
     /// The world's physics settings.
     pub fn world_config(&self) -> crate::world::WorldConfig {
-        crate::world::WorldConfig {
+        let mut world = crate::world::WorldConfig {
             substeps: self.substeps,
             spawn: self.spawn,
             auto_disable: self.auto_disable,
-            // SimSpark's timing samples the accelerometer before the step.
-            acc_lag: self.simspark_lag,
+            fmax_override: self.joint_fmax,
             ..crate::world::WorldConfig::default()
-        }
+        };
+        self.timing.apply_to(&mut world);
+        world
     }
 
     /// The network side's settings.
@@ -141,8 +150,8 @@ impl Config {
         crate::record::interval_cycles(self.record_step)
     }
 
-    /// `sync` / `no sync`, `real time` / `no real time`, plus `simspark lag` when on: the
-    /// mode part of the startup line.
+    /// `sync` / `no sync`, `real time` / `no real time`, the timing (`exact timing` /
+    /// `simspark timing`), then what else is on: the mode part of the startup line.
     pub fn mode_description(&self) -> String {
         let mut s = String::from(if self.sync { "sync" } else { "no sync" });
         s.push_str(if self.real_time {
@@ -150,8 +159,10 @@ impl Config {
         } else {
             ", no real time"
         });
-        if self.simspark_lag {
-            s.push_str(", simspark lag");
+        s.push_str(", ");
+        s.push_str(self.timing.mode_word());
+        if let Some(f) = self.joint_fmax {
+            s.push_str(&format!(", joint fmax {f} N·m"));
         }
         if !self.trainer {
             s.push_str(", no trainer");

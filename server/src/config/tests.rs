@@ -20,6 +20,18 @@ fn scratch_file(tag: &str) -> PathBuf {
     dir.join("server.toml")
 }
 
+/// Each of `values` for `--flag` parses but is refused as invalid.
+fn assert_refused(flag: &str, values: &[&str]) {
+    for bad in values {
+        let arg = format!("--{flag}={bad}");
+        let cli = Cli::try_parse_from(["spark-server", arg.as_str()]).unwrap();
+        assert!(
+            matches!(cli.flags.resolve(), Err(ConfigError::Invalid { .. })),
+            "--{flag} {bad}"
+        );
+    }
+}
+
 fn remove_scratch(file: &Path) {
     if let Some(dir) = file.parent() {
         let _ = std::fs::remove_dir_all(dir);
@@ -31,9 +43,10 @@ fn defaults_match_simspark() {
     let c = parse(&[]);
     assert_eq!(c, Config::default());
     assert_eq!((c.agent_port, c.monitor_port), (3100, 3200));
-    assert!(!c.sync && c.real_time && !c.simspark_lag);
+    assert!(!c.sync && c.real_time && c.timing == Timing::SimSpark);
     assert_eq!(c.sync_timeout, Duration::from_secs(10));
-    assert_eq!(c.mode_description(), "no sync, real time");
+    assert_eq!(c.mode_description(), "no sync, real time, simspark timing");
+    assert!(c.world_config().acc_lag);
 }
 
 #[test]
@@ -44,8 +57,8 @@ fn train_preset_and_explicit_flags() {
     assert!(!parse(&["--train", "--no-hold-cpus-awake"]).hold_cpus_awake);
     assert!(parse(&["--hold-cpus-awake"]).hold_cpus_awake);
     let c = parse(&["--train", "--real-time", "--simspark-lag"]);
-    assert!(c.sync && c.real_time && c.simspark_lag);
-    assert_eq!(c.mode_description(), "sync, real time, simspark lag");
+    assert!(c.sync && c.real_time && c.timing == Timing::SimSpark);
+    assert_eq!(c.mode_description(), "sync, real time, simspark timing");
     let c = parse(&[
         "--sync",
         "--no-real-time",
@@ -123,14 +136,7 @@ fn monitor_bind_trainer_and_record() {
         c.mode_description()
             .ends_with("no trainer, recording to game.log")
     );
-    for bad in ["0", "-1", "0.03", "nan"] {
-        let arg = format!("--record-step={bad}");
-        let cli = Cli::try_parse_from(["spark-server", arg.as_str()]).unwrap();
-        assert!(
-            matches!(cli.flags.resolve(), Err(ConfigError::Invalid { .. })),
-            "{bad}"
-        );
-    }
+    assert_refused("record-step", &["0", "-1", "0.03", "nan"]);
 }
 
 #[test]
@@ -224,7 +230,7 @@ fn every_file_key_and_flag_reaches_the_config() {
     std::fs::write(
         &path,
         "bind = \"127.0.0.2\"\nagent-port = 4101\nmonitor-port = 4201\nsync = true\n\
-         real-time = false\nsimspark-lag = true\nsync-timeout = 3.5\nsend-queue = 7\n\
+         real-time = false\ntiming = \"exact\"\nsync-timeout = 3.5\nsend-queue = 7\n\
          max-frame-len = 9999\nground-truth = true\nnet-threads = 3\nvision-noise = false\n\
          seed = 77\nmonitor-bind = \"127.0.0.3\"\ntrainer = false\nrecord = \"g.log\"\n\
          record-step = 0.4\nsubsteps = 2\nspawn = \"simspark\"\nauto-disable = false\n\
@@ -241,7 +247,8 @@ fn every_file_key_and_flag_reaches_the_config() {
         "4201",
         "--sync",
         "--no-real-time",
-        "--simspark-lag",
+        "--timing",
+        "exact",
         "--sync-timeout",
         "3.5",
         "--send-queue",
@@ -278,7 +285,7 @@ fn every_file_key_and_flag_reaches_the_config() {
         from_file.monitor_port != d.monitor_port,
         from_file.sync != d.sync,
         from_file.real_time != d.real_time,
-        from_file.simspark_lag != d.simspark_lag,
+        from_file.timing != d.timing,
         from_file.sync_timeout != d.sync_timeout,
         from_file.send_queue != d.send_queue,
         from_file.max_frame_len != d.max_frame_len,
@@ -301,4 +308,82 @@ fn every_file_key_and_flag_reaches_the_config() {
         "settings left at their default: {unchanged:?}"
     );
     remove_scratch(&path);
+}
+
+#[test]
+fn timing_defaults_and_flags() {
+    // Unchanged agents meet SimSpark's timing without sync (the competition setting); sync
+    // mode and --train are exact unless asked otherwise.
+    for (args, timing) in [
+        (&[][..], Timing::SimSpark),
+        (&["--no-real-time"][..], Timing::SimSpark),
+        (&["--sync"][..], Timing::Exact),
+        (&["--train"][..], Timing::Exact),
+        (&["--exact"][..], Timing::Exact),
+        (&["--timing", "exact"][..], Timing::Exact),
+        (&["--train", "--simspark-lag"][..], Timing::SimSpark),
+        (&["--sync", "--timing", "simspark"][..], Timing::SimSpark),
+    ] {
+        let c = parse(args);
+        assert_eq!(c.timing, timing, "{args:?}");
+        assert_eq!(
+            c.world_config().acc_lag,
+            timing == Timing::SimSpark,
+            "{args:?}"
+        );
+        assert_eq!(
+            crate::sim::SimConfig::from(&c).simspark_lag,
+            timing.lags_actions()
+        );
+        assert!(
+            c.mode_description().ends_with(timing.mode_word()),
+            "{args:?}"
+        );
+    }
+    for bad in [
+        &["--exact", "--simspark-lag"][..],
+        &["--exact", "--timing", "simspark"][..],
+        &["--timing", "late"][..],
+    ] {
+        let argv = std::iter::once("spark-server").chain(bad.iter().copied());
+        assert!(Cli::try_parse_from(argv).is_err(), "{bad:?}");
+    }
+    let path = scratch_file("timing");
+    let p = path.to_str().unwrap();
+    for (text, flags, timing) in [
+        (
+            "simspark-lag = true\nsync = true\n",
+            &[][..],
+            Timing::SimSpark,
+        ),
+        ("timing = \"exact\"\n", &[][..], Timing::Exact),
+        (
+            "timing = \"simspark\"\ntrain = true\n",
+            &[][..],
+            Timing::SimSpark,
+        ),
+        ("timing = \"simspark\"\n", &["--exact"][..], Timing::Exact),
+        ("train = true\n", &[][..], Timing::Exact),
+    ] {
+        std::fs::write(&path, text).unwrap();
+        let mut args = vec!["--config", p];
+        args.extend_from_slice(flags);
+        assert_eq!(parse(&args).timing, timing, "{text:?} {flags:?}");
+    }
+    std::fs::write(&path, "timing = \"exact\"\nsimspark-lag = true\n").unwrap();
+    let cli = Cli::try_parse_from(["spark-server", "--config", p]).unwrap();
+    assert!(matches!(
+        cli.flags.resolve(),
+        Err(ConfigError::Invalid { name: "timing", .. })
+    ));
+    remove_scratch(&path);
+}
+
+#[test]
+fn joint_fmax_is_a_hidden_checked_override() {
+    assert_eq!(parse(&[]).world_config().fmax_override, None);
+    let c = parse(&["--joint-fmax", "5"]);
+    assert_eq!(c.world_config().fmax_override, Some(5.0));
+    assert!(c.mode_description().contains("joint fmax 5 N·m"));
+    assert_refused("joint-fmax", &["0", "-2", "nan", "inf"]);
 }

@@ -15,6 +15,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use bytes::Bytes;
+use smol_str::SmolStr;
 use spark_protocol::agent::Side;
 use spark_protocol::monitor::{Node, NodeKind};
 use tracing::{debug, warn};
@@ -46,6 +47,8 @@ pub struct MonitorClient {
     /// Updates missed because its queue was full (logged once per episode).
     pub dropped: u64,
     dropping: bool,
+    /// Acknowledgements its full queue had no room for yet, oldest first.
+    owed_acks: Vec<SmolStr>,
 }
 
 impl MonitorClient {
@@ -56,7 +59,32 @@ impl MonitorClient {
             stream: MonitorStream::new(),
             dropped: 0,
             dropping: false,
+            owed_acks: Vec::new(),
         }
+    }
+
+    /// Answers a trainer's `(ack ID)` with [`MonitorMessage::ack`] now. An acknowledgement
+    /// is never dropped: if the queue is full it is owed and goes out first once there is
+    /// room, before any later update, so the order on the socket stays that of events.
+    ///
+    /// [`MonitorMessage::ack`]: spark_protocol::monitor::MonitorMessage::ack
+    pub fn acknowledge(&mut self, id: &str) {
+        self.owed_acks.push(SmolStr::new(id));
+        self.send_owed_acks();
+    }
+
+    /// Offers the owed acknowledgements in order; true when none is left.
+    fn send_owed_acks(&mut self) -> bool {
+        while let Some(id) = self.owed_acks.first() {
+            let text = spark_protocol::monitor::MonitorMessage::ack(id).to_text();
+            match self.outbox.offer(Bytes::from(text)) {
+                Delivery::Queued | Delivery::Closed => {
+                    self.owed_acks.remove(0);
+                }
+                Delivery::Dropped => return false,
+            }
+        }
+        true
     }
 }
 
@@ -185,8 +213,8 @@ impl Feed {
         // Every monitor that needs a full state gets the same bytes, formatted once.
         let mut full: Option<Bytes> = None;
         for (id, m) in monitors {
-            // A full queue would drop the message: do not build it.
-            if m.outbox.is_full() {
+            // Owed acknowledgements first; a full queue would drop the message: do not build it.
+            if !m.send_owed_acks() || m.outbox.is_full() {
                 m.skip(*id);
                 continue;
             }

@@ -274,6 +274,9 @@ fn readable<T>(
 fn monitor_request(c: &TrainerCommand) -> bool {
     matches!(
         c,
-        TrainerCommand::Init | TrainerCommand::RequestFullState | TrainerCommand::GetAck
+        TrainerCommand::Init
+            | TrainerCommand::RequestFullState
+            | TrainerCommand::GetAck
+            | TrainerCommand::Ack(_)
     )
 }

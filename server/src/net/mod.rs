@@ -11,7 +11,7 @@
 //! | a message that stops being s-expressions (unclosed list or string, stray `)`, invalid UTF-8) | the commands before the break kept, the rest ignored |
 //! | an agent command SimSpark reads in its own way (extra arguments, `atof` numbers, quoted words) | read as SimSpark reads it, one warning |
 //! | a command SimSpark drops (a list where a value belongs, a missing value) | that command ignored, the rest of the message kept |
-//! | a trainer command with `--no-trainer` (all but `init`, `reqfullstate`, `getAck`) | that command refused |
+//! | a trainer command with `--no-trainer` (all but `init`, `reqfullstate`, `getAck`, `ack`) | that command refused |
 //!
 //! Writers send whole frames from a bounded queue; the simulation drops a whole message when a
 //! client's queue is full and never waits for a socket. When nothing is queued the simulation
@@ -42,7 +42,7 @@ pub struct NetConfig {
     /// Largest frame accepted.
     pub max_frame_len: usize,
     /// Trainer commands accepted on the monitor port; when false (`--no-trainer`) only the
-    /// monitor's own requests (`init`, `reqfullstate`, `getAck`) pass, everything else is
+    /// monitor's own requests (`init`, `reqfullstate`, `getAck`, `ack`) pass, everything else is
     /// refused with a log line.
     pub trainer: bool,
 }

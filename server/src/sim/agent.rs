@@ -21,6 +21,17 @@ use crate::world::RobotId;
 /// Refusals reported to an agent in one perception ([`Agent::refuse`]).
 pub const ERROR_REPORTS_PER_CYCLE: usize = 4;
 
+/// In sync mode an agent that has been sent fewer perceptions than this counts as synced
+/// without `(syn)` (SimSpark's perceptor-query counter, facts §1.6), so the usual login
+/// `(scene ...)`, then `(init ...)` without `(syn)`, is answered as on SimSpark.
+pub const SYNC_FREE_PERCEPTIONS: u64 = 5;
+
+/// How long a sync-mode cycle waits for an answer (any message) to one of those first
+/// perceptions before it goes on without one: SimSpark's sync-mode read blocks for a
+/// message about this long, so a prompt agent's `(init ...)` lands in the same cycle on both
+/// servers. At most the sync timeout.
+pub const SYNC_FREE_WAIT: std::time::Duration = std::time::Duration::from_secs(1);
+
 /// A connected agent.
 #[derive(Debug)]
 pub struct Agent {
@@ -52,6 +63,10 @@ pub struct Agent {
     pub awaiting_since: Instant,
     /// When the agent last sent anything.
     pub last_heard: Instant,
+    /// Perceptions sent (queued or dropped) so far.
+    pub perceptions: u64,
+    /// The agent sent something since its last perception.
+    pub answered: bool,
     /// init, beam and joint commands to apply, in arrival order.
     pub actions: Vec<Command>,
     /// Report ground truth in perceptions.
@@ -96,6 +111,8 @@ impl Agent {
             awaiting: false,
             awaiting_since: now,
             last_heard: now,
+            perceptions: 0,
+            answered: false,
             actions: Vec::new(),
             ground_truth,
             held: None,
@@ -132,9 +149,20 @@ impl Agent {
     }
 
     /// Whether the agent holds up a sync-mode cycle: it has a robot, was sent a perception
-    /// and has not answered it with `(syn)`.
+    /// and has not answered it with `(syn)`, or, for one of its first
+    /// [`SYNC_FREE_PERCEPTIONS`] perceptions, with anything.
     pub fn blocks(&self) -> bool {
-        !self.closed && self.robot.is_some() && self.awaiting && !self.synced
+        !self.closed
+            && self.robot.is_some()
+            && self.awaiting
+            && !self.synced
+            && !(self.sync_free() && self.answered)
+    }
+
+    /// Counts as synced without `(syn)`: fewer than [`SYNC_FREE_PERCEPTIONS`] perceptions
+    /// sent so far.
+    pub fn sync_free(&self) -> bool {
+        self.perceptions < SYNC_FREE_PERCEPTIONS
     }
 
     /// Closes the connection from the server's side.
@@ -172,6 +200,8 @@ impl Agent {
             Delivery::Closed => self.closed = true,
         }
         self.synced = false;
+        self.answered = false;
+        self.perceptions += 1;
         self.awaiting = true;
         self.awaiting_since = now;
     }

@@ -8,7 +8,7 @@
 //!    `(syn)` (agents without a robot never block); an agent silent for the sync timeout is
 //!    disconnected. In real-time mode also wait for the cycle's wall-clock deadline: sleep
 //!    until shortly before it, then spin (`pacing::SPIN`).
-//! 2. with `--simspark-lag` only: send the perceptions made at the end of the previous cycle
+//! 2. with SimSpark's timing only (`--timing simspark`): send the perceptions made at the end of the previous cycle
 //!    (SimSpark's order, §1.5, so an action shows two perceptions later).
 //! 3. **apply**: remove robots of closed connections, run trainer commands, build robots
 //!    asked for with `scene`, then each agent's init, beam and joint commands, agents in
@@ -39,7 +39,7 @@ use spark_protocol::agent::Percept;
 use spark_protocol::trainer::TrainerCommand;
 use tracing::{debug, info};
 
-pub use agent::Agent;
+pub use agent::{Agent, SYNC_FREE_PERCEPTIONS, SYNC_FREE_WAIT};
 pub use pacing::{Lateness, PHASE_NAMES, Phases};
 
 use crate::config::Config;
@@ -62,7 +62,7 @@ pub struct SimConfig {
     pub sync: bool,
     /// Keep 50 cycles/s of wall time.
     pub real_time: bool,
-    /// SimSpark's one-cycle lag.
+    /// SimSpark's one-cycle action lag ([`crate::config::Timing::lags_actions`]).
     pub simspark_lag: bool,
     /// Disconnect a blocking agent silent this long.
     pub sync_timeout: Duration,
@@ -79,7 +79,7 @@ impl From<&Config> for SimConfig {
         SimConfig {
             sync: c.sync,
             real_time: c.real_time,
-            simspark_lag: c.simspark_lag,
+            simspark_lag: c.timing.lags_actions(),
             sync_timeout: c.sync_timeout,
             ground_truth: c.ground_truth,
             vision: vision::VisionConfig {
@@ -329,11 +329,28 @@ impl Sim {
     }
 
     /// Disconnects blocking agents silent past the sync timeout; returns when the next one
-    /// would expire, or `None` if no agent blocks.
+    /// would expire, or `None` if no agent blocks. An agent still free of `(syn)` is not
+    /// disconnected: after [`SYNC_FREE_WAIT`] the cycle goes on without its answer.
     fn expire_silent(&mut self, now: Instant) -> Option<Instant> {
         let timeout = self.cfg.sync_timeout;
+        let free_wait = SYNC_FREE_WAIT.min(timeout);
         let mut next: Option<Instant> = None;
         for a in self.agents.values_mut().filter(|a| a.blocks()) {
+            if a.sync_free() {
+                let expiry = a.awaiting_since + free_wait;
+                if now >= expiry {
+                    debug!(
+                        "agent {}: no answer to perception {} within {:.1} s, cycle goes on",
+                        a.id,
+                        a.perceptions,
+                        free_wait.as_secs_f64()
+                    );
+                    a.answered = true;
+                } else {
+                    next = Some(next.map_or(expiry, |n| n.min(expiry)));
+                }
+                continue;
+            }
             let expiry = a.last_heard.max(a.awaiting_since) + timeout;
             if now >= expiry {
                 a.warn(
@@ -388,6 +405,7 @@ impl Sim {
                     return;
                 }
                 a.last_heard = Instant::now();
+                a.answered = true;
                 let models = &mut self.models;
                 for c in commands {
                     a.take(c, |path, params| models.load(path, params));
@@ -410,8 +428,15 @@ impl Sim {
                         info!("monitor {client}: killsim, shutting down");
                         self.stop = true;
                     }
-                    self.trainer_queue
-                        .extend(commands.into_iter().map(|c| (client, c)));
+                    // Acknowledgements are answered as soon as everything before them is
+                    // queued: those commands then run in the apply phase of the cycle being
+                    // collected, the same as agent commands arriving before it completes.
+                    for c in commands {
+                        match c {
+                            TrainerCommand::Ack(id) => m.acknowledge(&id),
+                            c => self.trainer_queue.push((client, c)),
+                        }
+                    }
                 }
             }
             Event::Closed { client } => {

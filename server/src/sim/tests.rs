@@ -161,3 +161,52 @@ fn same_stream_same_bytes() {
     };
     assert_eq!(run(), run());
 }
+
+/// Perceptions sent to the rig's agent, and whether it holds up the cycle.
+fn agent_state(r: &Rig) -> (u64, bool) {
+    let a = r.sim.agents.values().next().expect("the agent");
+    (a.perceptions, a.blocks())
+}
+
+/// An agent counts as synced without `(syn)` while fewer than five perceptions were sent to
+/// it (facts §1.6): the login `(init ...)` without `(syn)` is answered, a cycle waits for an
+/// answer of any kind to each of those perceptions and, without one, goes on after
+/// `SYNC_FREE_WAIT` without disconnecting; from the fifth perception on only `(syn)` counts.
+#[test]
+fn first_perceptions_need_an_answer_but_no_syn() {
+    let mut r = Rig::new(true);
+    r.send("(scene rsg/agent/nao/nao.rsg)");
+    r.perception();
+    r.send("(init (unum 1)(teamname T))");
+    for sent in 2..super::SYNC_FREE_PERCEPTIONS {
+        r.perception();
+        assert_eq!(
+            agent_state(&r),
+            (sent, true),
+            "perception {sent} unanswered"
+        );
+        if sent == 3 {
+            // Unanswered, it is waited for, then let go, not disconnected.
+            let later = std::time::Instant::now() + super::SYNC_FREE_WAIT * 2;
+            r.sim.expire_silent(later);
+            assert_eq!(agent_state(&r), (sent, false));
+            assert!(r.sim.agents.values().all(|a| !a.closed));
+            continue;
+        }
+        r.send("(he1 0)");
+        r.sim.drain();
+        assert_eq!(agent_state(&r), (sent, false), "any answer releases {sent}");
+    }
+    r.perception();
+    r.send("(he1 0)");
+    r.sim.drain();
+    assert_eq!(
+        agent_state(&r),
+        (super::SYNC_FREE_PERCEPTIONS, true),
+        "it needs (syn)"
+    );
+    r.send("(syn)");
+    r.sim.drain();
+    assert_eq!(agent_state(&r), (super::SYNC_FREE_PERCEPTIONS, false));
+    assert!(r.sim.stats().sync_timeouts == 0);
+}

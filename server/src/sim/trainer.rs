@@ -163,7 +163,11 @@ impl Sim {
             }
             // Already acted on when it arrived (see `Sim::handle`).
             TrainerCommand::KillSim => self.stop = true,
-            TrainerCommand::Init | TrainerCommand::GetAck | TrainerCommand::RequestFullState => {}
+            // Ack is answered when it arrives (see `Sim::handle`).
+            TrainerCommand::Init
+            | TrainerCommand::GetAck
+            | TrainerCommand::Ack(_)
+            | TrainerCommand::RequestFullState => {}
             other => {
                 info!("monitor {monitor}: {other} is not supported yet, ignored");
             }

@@ -421,6 +421,7 @@ pub(crate) fn build_robot(
             link: acc_link,
             last_vel: Vector3::zeros(),
             value: [0.0; 3],
+            skip: false,
         },
         tree,
     })

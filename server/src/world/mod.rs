@@ -229,8 +229,10 @@ impl World {
         if self.config.spawn == Spawn::Standing {
             place::place(&mut self.dynamics, &mut robot, x, y, yaw_deg, true);
         } else {
-            // SimSpark's accelerometer reads 0 until its first sample.
+            // SimSpark's accelerometer reads 0 until its first sample, which the build step
+            // does not take.
             robot.acc.value = [0.0; 3];
+            robot.acc.skip = self.config.acc_lag;
         }
         self.robots.insert(id, robot);
         tracing::debug!(?id, "robot spawned");

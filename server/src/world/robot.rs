@@ -114,6 +114,9 @@ pub(crate) struct Accel {
     pub(crate) last_vel: Vector3<f32>,
     /// The value reported now, torso frame, m/s².
     pub(crate) value: [f64; 3],
+    /// Skip the next sample: SimSpark builds a robot during a step's pre-physics, after its
+    /// perceptors' turn, so the first perception still reads the initial 0.
+    pub(crate) skip: bool,
 }
 
 /// A robot in the world.

@@ -92,6 +92,9 @@ impl Robot {
     /// SimSpark's accelerometer sample: `R⁻¹ ((v − v_last)/dt − g)` in `float`, with the
     /// body's velocity and orientation now.
     pub(crate) fn sample_acc(&mut self, d: &Dynamics, dt: f64) {
+        if std::mem::take(&mut self.acc.skip) {
+            return;
+        }
         let b = d.body(self.links[self.acc.link].body);
         let vel = b.lin_vel.map(|v| v as f32);
         let g = Vector3::new(0.0, 0.0, GRAVITY_Z as f32);

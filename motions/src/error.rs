@@ -69,6 +69,16 @@ pub enum MotionError {
     /// A joint map is incomplete or names joints the skeleton does not have.
     #[error("joint map: {0}")]
     JointMap(String),
+    /// The skeleton's limbs could not be found from its structure.
+    #[error(
+        "joint map: {problem}. Chains found: {chains}. Write a map to fill in with --write-map FILE and pass it with --map FILE"
+    )]
+    Unmappable {
+        /// What was missing.
+        problem: String,
+        /// The chains that were found, `kind: a > b > c`, separated by `; `.
+        chains: String,
+    },
     /// A TOML joint map that does not parse.
     #[error("joint map TOML: {0}")]
     Toml(#[from] toml::de::Error),

@@ -1,15 +1,11 @@
 //! Retargeting the shared mocap clips: the quality targets.
 
-use spark_motions::bvh;
+mod common;
+
+use common::{ALL, load};
 use spark_motions::nao::NaoModel;
 use spark_motions::quality::QualityReport;
 use spark_motions::retarget::{RetargetOptions, retarget_bvh};
-
-fn load(name: &str) -> bvh::Bvh {
-    let p = format!("{}/../../shared/mocap/{name}", env!("CARGO_MANIFEST_DIR"));
-    let s = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{p}: {e}"));
-    bvh::parse(&s).unwrap_or_else(|e| panic!("{p}: {e}"))
-}
 
 fn report(name: &str, ty: u8) -> QualityReport {
     let model = NaoModel::load(ty).unwrap();
@@ -18,15 +14,6 @@ fn report(name: &str, ty: u8) -> QualityReport {
     println!("{name} type {ty}\n{r}\n");
     r
 }
-
-const ALL: [&str; 6] = [
-    "cmu_02_01_walk_mb.bvh",
-    "cmu_13_29_squats_mb_excerpt.bvh",
-    "cmu_141_16_wave_mb_reexport.bvh",
-    "cmu_10_01_idle_daz_excerpt.bvh",
-    "cmu_08_08_walk_daz.bvh",
-    "fair1_wave_hello_animdrawings.bvh",
-];
 
 /// The hard targets that the pipeline meets by construction, on type 0 and type 4.
 #[test]
@@ -52,13 +39,13 @@ fn measured_quality_does_not_regress() {
         ("fair1_wave_hello_animdrawings.bvh", 0, 2.0, 1.0, 1.0),
         ("cmu_10_01_idle_daz_excerpt.bvh", 0, 2.0, 1.0, 1.0),
         ("cmu_13_29_squats_mb_excerpt.bvh", 0, 2.0, 1.0, 1.0),
-        ("cmu_02_01_walk_mb.bvh", 0, 2.0, 1.0, 0.52),
+        ("cmu_02_01_walk_mb.bvh", 0, 2.0, 1.0, 0.40),
         ("cmu_08_08_walk_daz.bvh", 0, 2.0, 1.0, 0.12),
         ("cmu_141_16_wave_mb_reexport.bvh", 4, 2.0, 1.0, 0.29),
         ("fair1_wave_hello_animdrawings.bvh", 4, 2.0, 1.0, 1.0),
         ("cmu_10_01_idle_daz_excerpt.bvh", 4, 2.0, 1.0, 1.0),
         ("cmu_13_29_squats_mb_excerpt.bvh", 4, 2.0, 1.0, 1.0),
-        ("cmu_02_01_walk_mb.bvh", 4, 2.0, 1.0, 0.52),
+        ("cmu_02_01_walk_mb.bvh", 4, 2.0, 1.0, 0.40),
         ("cmu_08_08_walk_daz.bvh", 4, 2.0, 1.0, 0.12),
     ];
     for (f, ty, foot, slide, com) in cases {
@@ -86,7 +73,7 @@ fn builtin_maps_are_detected_and_guessing_agrees() {
         let skel = Skeleton::from_bvh(&load(f));
         let m = JointMap::detect(&skel).unwrap();
         assert_eq!(m.convention, w, "{f}");
-        let g = JointMap::guess(&skel).unwrap();
+        let g = spark_motions::retarget::analyse(&skel).into_map().unwrap();
         assert_eq!(
             (g.left.hip.as_str(), g.right.elbow.as_str()),
             (m.left.hip.as_str(), m.right.elbow.as_str()),

@@ -12,20 +12,25 @@ use spark_motions::render::{SourceView, contact_sheet, joint_curves};
 use spark_motions::retarget::{JointMap, RetargetOptions, SourceTrack, retarget as run_retarget};
 use spark_motions::skeleton::Skeleton;
 
-/// `retarget IN.bvh --out clip.json [--type N] [--map map.toml]`.
+/// `retarget IN.bvh --out clip.json [--type N] [--map map.toml] [--write-map map.toml]`.
 #[derive(Debug, Args)]
 pub struct RetargetArgs {
     /// Source BVH file.
     input: PathBuf,
     /// Clip to write.
-    #[arg(long)]
-    out: PathBuf,
+    #[arg(long, required_unless_present = "write_map")]
+    out: Option<PathBuf>,
     /// Robot type 0-4.
     #[arg(long = "type", default_value_t = 0)]
     robot_type: u8,
-    /// Joint map TOML (default: built-in convention or a guess from names).
+    /// Joint map TOML (default: found from the skeleton's structure).
     #[arg(long)]
     map: Option<PathBuf>,
+    /// Write the joint map found from the skeleton's structure as a TOML template (roles not found
+    /// left empty, the chains found as comments), to edit and pass with --map; with --out, the
+    /// clip is retargeted too.
+    #[arg(long)]
+    write_map: Option<PathBuf>,
     /// Also write a contact sheet PNG (source and Nao).
     #[arg(long)]
     sheet: Option<PathBuf>,
@@ -121,6 +126,21 @@ fn source_for(
 pub fn retarget(a: RetargetArgs) -> anyhow::Result<()> {
     let mut bvh = read_bvh(&a.input)?;
     apply_fps(&mut bvh, a.fps)?;
+    if let Some(path) = &a.write_map {
+        let skel = Skeleton::from_bvh(&bvh);
+        let draft = spark_motions::retarget::analyse(&skel);
+        std::fs::write(path, draft.template(&skel)).with_context(|| path.display().to_string())?;
+        match &draft.problem {
+            None => println!("joint map written to {} (complete)", path.display()),
+            Some(p) => println!(
+                "joint map template written to {}: fill in what is empty ({p})",
+                path.display()
+            ),
+        }
+    }
+    let Some(out) = &a.out else {
+        return Ok(());
+    };
     let map = match &a.map {
         Some(p) => Some(JointMap::from_toml(
             &std::fs::read_to_string(p).with_context(|| p.display().to_string())?,
@@ -143,11 +163,11 @@ pub fn retarget(a: RetargetArgs) -> anyhow::Result<()> {
         ..RetargetOptions::default()
     };
     let clip = run_retarget(&track, &model, &opts)?;
-    clip.save(&a.out)?;
+    clip.save(out)?;
     println!(
         "{} -> {} ({} convention, {} frames, type {})",
         a.input.display(),
-        a.out.display(),
+        out.display(),
         map.convention,
         clip.frames.len(),
         a.robot_type

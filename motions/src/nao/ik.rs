@@ -2,8 +2,9 @@
 //!
 //! Each chain (an arm, a leg, the head) is solved on its own: the tasks are weighted point targets
 //! and at most one body orientation target. One iteration solves
-//! `(JᵀWJ + λ²I) Δθ = JᵀW e` (at most 6 × 6, fixed-size, no allocation) and clamps the angles into the
-//! joint limits, so the result never leaves them.
+//! `(JᵀWJ + λ²I) Δθ = JᵀW e` (at most 6 × 6, fixed-size) with the joints a full step would push
+//! past a limit held at it (an active set), so the result never leaves the limits and the other
+//! joints make up for the held ones. An optional posture task pulls towards given angles.
 
 use nalgebra::{Isometry3, Point3, SMatrix, SVector, UnitQuaternion, Vector3};
 
@@ -53,6 +54,8 @@ impl Default for IkSolver {
 }
 
 const MAX_CHAIN: usize = 6;
+/// Largest turn of one joint in one iteration (rad).
+const MAX_STEP: f64 = 0.5;
 
 impl IkSolver {
     /// Solves one chain in place within the joint limits; returns the final weighted squared error.
@@ -68,17 +71,20 @@ impl IkSolver {
         points: &[PointTask],
         orient: Option<&OrientTask>,
     ) -> f64 {
-        self.solve_within(model, torso, angles, chain, points, orient, None)
+        self.solve_near(model, torso, angles, chain, points, orient, None, None)
     }
 
     /// Like [`IkSolver::solve`], with each chain joint `j` also kept inside `bounds[j]` (radians,
-    /// indexed like `angles`; intersected with the joint limits).
+    /// indexed like `angles`; intersected with the joint limits), and with a posture task
+    /// `near = (angles, weight)`: the chain's joints are also pulled towards those angles with
+    /// `weight` per rad² (a point task's weight is per m²).
     ///
-    /// Retargeting passes the previous frame's angles ± the motor's speed limit × 0.02 s, so the
-    /// solve itself respects the speed limit: capping afterwards would move planted feet and leave
-    /// hands lagging behind targets the window could have tracked.
+    /// Retargeting passes the previous frame's angles with a small weight: where the targets fix
+    /// the pose it changes nothing, but where they leave freedom (an elbow's swivel, a straight
+    /// arm's yaw, the redundancy of the legs) the pose stays where it was instead of following
+    /// the solver's path from the warm start, so the answer moves continuously with the targets.
     #[allow(clippy::too_many_arguments)]
-    pub fn solve_within(
+    pub fn solve_near(
         &self,
         model: &NaoModel,
         torso: &Isometry3<f64>,
@@ -87,6 +93,7 @@ impl IkSolver {
         points: &[PointTask],
         orient: Option<&OrientTask>,
         bounds: Option<&[(f64, f64)]>,
+        near: Option<(&[f64], f64)>,
     ) -> f64 {
         let n = chain.len().min(MAX_CHAIN);
         let chain = &chain[..n];
@@ -134,6 +141,14 @@ impl IkSolver {
                 }
                 accumulate(&mut a, &mut b, &cols, &e, o.weight, n);
             }
+            if let Some((q, w)) = near {
+                for (i, &k) in chain.iter().enumerate() {
+                    let d = q.get(k).copied().unwrap_or(angles[k]) - angles[k];
+                    e2 += w * d * d;
+                    a[(i, i)] += w;
+                    b[i] += w * d;
+                }
+            }
             err = e2;
             if e2 < self.tolerance {
                 break;
@@ -142,14 +157,20 @@ impl IkSolver {
             for i in 0..MAX_CHAIN {
                 a[(i, i)] += if i < n { l2 } else { 1.0 };
             }
-            let Some(ch) = a.cholesky() else { break };
-            let step = ch.solve(&b);
+            let limits: Vec<(f64, f64)> = chain
+                .iter()
+                .map(|&k| window(&model.joints[k], bounds.and_then(|b| b.get(k))))
+                .collect();
+            let Some(step) = held_step(&a, &b, &angles_of(angles, chain), &limits) else {
+                break;
+            };
+            // Cap a single step so a far target does not flip the chain through a singularity,
+            // scaling the whole step so it keeps its direction.
+            let largest = (0..n).map(|i| step[i].abs()).fold(0.0, f64::max);
+            let scale = MAX_STEP / largest.max(MAX_STEP);
             for (i, &k) in chain.iter().enumerate() {
-                let j = &model.joints[k];
-                // Cap a single step so a far target does not flip the chain through a singularity.
-                let s = step[i].clamp(-0.5, 0.5);
-                let (lo, hi) = window(j, bounds.and_then(|b| b.get(k)));
-                angles[k] = (angles[k] + s).clamp(lo, hi);
+                let (lo, hi) = limits[i];
+                angles[k] = (angles[k] + step[i] * scale).clamp(lo, hi);
             }
         }
         err
@@ -184,6 +205,55 @@ pub fn window(j: &super::NaoJoint, b: Option<&(f64, f64)>) -> (f64, f64) {
         Some(&(lo, hi)) if lo.max(j.min) <= hi.min(j.max) => (lo.max(j.min), hi.min(j.max)),
         _ => (j.min, j.max),
     }
+}
+
+fn angles_of(angles: &[f64], chain: &[usize]) -> [f64; MAX_CHAIN] {
+    let mut out = [0.0; MAX_CHAIN];
+    for (o, &k) in out.iter_mut().zip(chain) {
+        *o = angles[k];
+    }
+    out
+}
+
+/// The damped step `a·step = b` with the joints a full step would push past a limit held at that
+/// limit (an active set, at most four passes): the other joints then make up for them. Clamping
+/// a full step instead leaves the solve where the clamped joint's share of the step is missing, a
+/// few millimetres off a target it could reach (measured: an idle arm hanging with its elbow yaw
+/// at the 120° stop, the restarts then taking turns with the warm start frame by frame).
+fn held_step(
+    a: &SMatrix<f64, MAX_CHAIN, MAX_CHAIN>,
+    b: &SVector<f64, MAX_CHAIN>,
+    q: &[f64; MAX_CHAIN],
+    limits: &[(f64, f64)],
+) -> Option<SVector<f64, MAX_CHAIN>> {
+    let mut held: [Option<f64>; MAX_CHAIN] = [None; MAX_CHAIN];
+    let mut step = SVector::<f64, MAX_CHAIN>::zeros();
+    for _pass in 0..4 {
+        let (mut m, mut r) = (*a, *b);
+        for (i, h) in held.iter().enumerate() {
+            let Some(fixed) = *h else { continue };
+            for k in 0..MAX_CHAIN {
+                r[k] -= m[(k, i)] * fixed;
+                m[(i, k)] = 0.0;
+                m[(k, i)] = 0.0;
+            }
+            m[(i, i)] = 1.0;
+            r[i] = fixed;
+        }
+        step = m.cholesky()?.solve(&r);
+        let mut more = false;
+        for (i, &(lo, hi)) in limits.iter().enumerate() {
+            let next = q[i] + step[i];
+            if held[i].is_none() && (next > hi + 1e-12 || next < lo - 1e-12) {
+                held[i] = Some(next.clamp(lo, hi) - q[i]);
+                more = true;
+            }
+        }
+        if !more {
+            break;
+        }
+    }
+    Some(step)
 }
 
 fn accumulate(

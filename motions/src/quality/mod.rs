@@ -1,6 +1,8 @@
-//! The quality report of a clip: tracking error after scaling, limit and speed violations, foot
-//! sliding and penetration, and the share of frames whose centre of mass is over the support polygon.
+//! The quality report of a clip: tracking error after scaling, limit and speed violations, chatter
+//! and peak joint speed and acceleration, foot sliding and penetration, and the share of frames
+//! whose centre of mass is over the support polygon (with the worst distance outside it).
 
+pub mod smoothness;
 pub mod support;
 
 use std::fmt;
@@ -9,6 +11,7 @@ use serde::Serialize;
 
 use crate::clip::Clip;
 use crate::nao::NaoModel;
+pub use smoothness::{REVERSAL_STEP_DEG, Smoothness, smoothness};
 use support::{convex_hull, inside_distance};
 
 /// Figures of one clip (lengths in cm).
@@ -34,6 +37,11 @@ pub struct QualityReport {
     pub penetration_cm: f64,
     /// Share of frames whose centre of mass is over the support polygon of the feet in contact.
     pub com_support_share: f64,
+    /// Farthest the centre of mass is outside the support polygon in any frame with a foot in
+    /// contact (cm, 0 when it is always inside).
+    pub com_outside_max_cm: f64,
+    /// Chatter, peak joint speed and acceleration.
+    pub smoothness: Smoothness,
 }
 
 /// Soles within this height count as touching when a clip has no contact flags (m).
@@ -49,6 +57,7 @@ impl QualityReport {
         let mut speed_violations = 0;
         let mut penetration: f64 = 0.0;
         let mut supported = 0usize;
+        let mut outside: f64 = 0.0;
         let mut slide: f64 = 0.0;
         let mut run_start: [Option<[f64; 2]>; 2] = [None, None];
         for (k, f) in clip.frames.iter().enumerate() {
@@ -106,8 +115,13 @@ impl QualityReport {
                 .flat_map(|s| soles[s].iter().copied())
                 .collect();
             let com = model.com(&d);
-            if !pts.is_empty() && inside_distance(&convex_hull(&pts), [com.x, com.y]) >= 0.0 {
-                supported += 1;
+            if !pts.is_empty() {
+                let inside = inside_distance(&convex_hull(&pts), [com.x, com.y]);
+                if inside >= 0.0 {
+                    supported += 1;
+                } else if inside.is_finite() {
+                    outside = outside.max(-inside);
+                }
             }
         }
         let cm = |v: &[f64]| -> (Option<f64>, Option<f64>) {
@@ -120,6 +134,8 @@ impl QualityReport {
                 )
             }
         };
+        let deg: Vec<Vec<f64>> = clip.frames.iter().map(|f| f.angles_deg.clone()).collect();
+        let smooth = smoothness(&deg, &clip.joints, clip.dt);
         let (hm, hx) = cm(&hand);
         let (fm, fx) = cm(&foot);
         QualityReport {
@@ -137,6 +153,8 @@ impl QualityReport {
             } else {
                 supported as f64 / n as f64
             },
+            com_outside_max_cm: 100.0 * outside,
+            smoothness: smooth,
         }
     }
 }
@@ -161,10 +179,34 @@ impl fmt::Display for QualityReport {
         writeln!(f, "speed violations       {}", self.speed_violations)?;
         writeln!(f, "stance foot sliding    {:.2} cm", self.stance_slide_cm)?;
         writeln!(f, "foot penetration       {:.2} cm", self.penetration_cm)?;
+        writeln!(
+            f,
+            "CoM over support       {:.1} % (at most {:.2} cm outside)",
+            100.0 * self.com_support_share,
+            self.com_outside_max_cm
+        )?;
+        let s = &self.smoothness;
+        let worst = s
+            .worst_joint
+            .as_ref()
+            .map_or(String::new(), |(j, c)| format!(", most on {j}: {c}"));
+        writeln!(
+            f,
+            "chatter                {:.2} reversals/s ({} in all{worst})",
+            s.reversals_per_s, s.reversals
+        )?;
+        let by = |j: &Option<String>| j.as_deref().map_or(String::new(), |j| format!(" ({j})"));
+        writeln!(
+            f,
+            "peak joint speed       {:.0} deg/s{}",
+            s.peak_speed_deg_s,
+            by(&s.peak_speed_joint)
+        )?;
         write!(
             f,
-            "CoM over support       {:.1} %",
-            100.0 * self.com_support_share
+            "peak joint accel       {:.0} deg/s²{}",
+            s.peak_accel_deg_s2,
+            by(&s.peak_accel_joint)
         )
     }
 }

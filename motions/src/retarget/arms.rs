@@ -16,6 +16,8 @@ use crate::nao::{IkSolver, LimbSites, NaoModel, PointTask, chain_site, window};
 
 /// Hand error (m) above which the warm-started solve is retried from closed-form seeds.
 const RETRY_ABOVE: f64 = 0.003;
+/// Weight of the source's elbow position (the hand's is 1).
+const ELBOW_WEIGHT: f64 = 0.2;
 
 /// Solver of one arm.
 pub(super) struct ArmSolver {
@@ -72,8 +74,8 @@ impl ArmSolver {
         (near.min(far), far)
     }
 
-    /// Solves the arm in place towards hand and elbow targets (torso frame) with every joint inside
-    /// `bounds` (see [`IkSolver::solve_within`]); returns the hand error (m).
+    /// Solves the arm in place towards hand and elbow targets (torso frame), pulled towards the
+    /// previous frame's pose `near` (see [`IkSolver::solve_near`]); returns the hand error (m).
     pub(super) fn solve(
         &self,
         model: &NaoModel,
@@ -81,8 +83,9 @@ impl ArmSolver {
         angles: &mut [f64],
         hand: Point3<f64>,
         elbow: Point3<f64>,
-        bounds: Option<&[(f64, f64)]>,
+        near: Option<(&[f64], f64)>,
     ) -> f64 {
+        let bounds = None;
         let id = Isometry3::identity();
         let tasks = [
             PointTask {
@@ -93,23 +96,51 @@ impl ArmSolver {
             PointTask {
                 site: self.sites.middle,
                 target: elbow,
-                weight: 0.2,
+                weight: ELBOW_WEIGHT,
             },
         ];
-        let err =
-            |a: &[f64]| (chain_site(model, &id, a, &self.chain, self.sites.end) - hand).norm();
+        let site = |a: &[f64], at| chain_site(model, &id, a, &self.chain, at);
+        let err = |a: &[f64]| (site(a, self.sites.end) - hand).norm();
+        // A candidate's cost is what the solves minimise: the hand's and the elbow's squared
+        // misses and the posture task's price of leaving the previous pose. Choosing restarts by
+        // the hand alone while the solves also weighed the elbow made the two disagree, and the
+        // arm took turns between an elbow-true and a hand-true branch frame by frame (squats:
+        // raj1 40 reversals).
+        let cost = |a: &[f64]| {
+            let e = err(a);
+            let el = (site(a, self.sites.middle) - elbow).norm();
+            let moved = near.map_or(0.0, |(q, w)| {
+                w * self
+                    .chain
+                    .iter()
+                    .map(|&k| (a[k] - q.get(k).copied().unwrap_or(a[k])).powi(2))
+                    .sum::<f64>()
+            });
+            e * e + ELBOW_WEIGHT * el * el + moved
+        };
         let mut best = angles.to_vec();
-        ik.solve_within(model, &id, &mut best, &self.chain, &tasks, None, bounds);
+        ik.solve_near(
+            model,
+            &id,
+            &mut best,
+            &self.chain,
+            &tasks,
+            None,
+            bounds,
+            near,
+        );
         let mut best_err = err(&best);
         if best_err <= RETRY_ABOVE || !self.standard {
             angles.copy_from_slice(&best);
             return best_err;
         }
+        let mut best_cost = cost(&best);
         let mut trial = angles.to_vec();
         for e in self.swivel_elbows(hand, elbow) {
             trial.copy_from_slice(angles);
             self.seed(model, &mut trial, hand, e, bounds);
-            let tasks = [
+            // Onto the branch of the swivelled elbow, then the same objective as the warm start.
+            let towards = [
                 tasks[0],
                 PointTask {
                     target: e,
@@ -117,10 +148,30 @@ impl ArmSolver {
                     ..tasks[1]
                 },
             ];
-            ik.solve_within(model, &id, &mut trial, &self.chain, &tasks, None, bounds);
-            let e = err(&trial);
-            if e + 1e-4 < best_err {
-                best_err = e;
+            ik.solve_near(
+                model,
+                &id,
+                &mut trial,
+                &self.chain,
+                &towards,
+                None,
+                bounds,
+                near,
+            );
+            ik.solve_near(
+                model,
+                &id,
+                &mut trial,
+                &self.chain,
+                &tasks,
+                None,
+                bounds,
+                near,
+            );
+            let c = cost(&trial);
+            if c < best_cost {
+                best_err = err(&trial);
+                best_cost = c;
                 best.copy_from_slice(&trial);
             }
             if best_err <= RETRY_ABOVE {

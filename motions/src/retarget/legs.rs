@@ -24,12 +24,23 @@ pub(super) struct LegTargets {
     pub ankle: Point3<f64>,
     /// Foot delta rotation.
     pub foot: UnitQuaternion<f64>,
+    /// How much the foot is planted: 1 in a stance, blending to 0 before and after, 0 in the
+    /// middle of a swing (the weight of its orientation goes with it).
+    pub flat: f64,
 }
 
 /// Stance foot error (m) under which no rigid correction is made.
 const PLANT_TOLERANCE: f64 = 5e-4;
 /// Solve / correct rounds per frame.
 const ROUNDS: usize = 6;
+/// Weight per rad² of a stance foot's orientation (it is planted flat).
+const STANCE_FLAT: f64 = 0.05;
+/// Weight per rad² of a swing foot's orientation in the middle of a swing, blending to
+/// [`STANCE_FLAT`] over the frames a plant blends in and out. The source's foot often points
+/// where the Nao's ankle cannot turn it (a heel kicked up behind in 08_08's swing): at 0.01, and
+/// still at 0.001, the swing leg took a hip-yaw-and-ankle-roll excursion to point it (53° of hip
+/// yaw in 8 frames, faster than the motors, so the speed cap turned it into reversals).
+const SWING_FLAT: f64 = 1e-5;
 
 /// The legs of one model.
 pub(super) struct LegSolver<'a> {
@@ -56,7 +67,7 @@ impl LegSolver<'_> {
         t: &[LegTargets; 2],
         stance: [bool; 2],
         support: &[Option<Support>; 2],
-        win: Option<&[(f64, f64)]>,
+        near: Option<(&[f64], f64)>,
     ) {
         let m = self.model;
         let torso0 = torso.translation.vector;
@@ -79,10 +90,22 @@ impl LegSolver<'_> {
                 let or = OrientTask {
                     body: feet[s],
                     target: t[s].foot,
-                    weight: if stance[s] { 0.05 } else { 0.01 },
+                    weight: if stance[s] {
+                        STANCE_FLAT
+                    } else {
+                        SWING_FLAT + (STANCE_FLAT - SWING_FLAT) * t[s].flat
+                    },
                 };
-                self.ik
-                    .solve_within(m, torso, angles, &self.chains[s], &tasks, Some(&or), win);
+                self.ik.solve_near(
+                    m,
+                    torso,
+                    angles,
+                    &self.chains[s],
+                    &tasks,
+                    Some(&or),
+                    None,
+                    near,
+                );
             }
             if round + 1 == ROUNDS {
                 break;

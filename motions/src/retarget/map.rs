@@ -1,5 +1,6 @@
-//! Joint maps from a source skeleton to the Nao: built in for the shared clips' conventions, loadable
-//! from TOML, or guessed from joint names.
+//! Joint maps from a source skeleton to the Nao: found from the skeleton's structure
+//! ([`super::structure`]), named after a built-in convention where the points are the shared clips'
+//! (which also knows their units), or loaded from TOML.
 //!
 //! TOML form (every field is a source joint or `<joint>_end` point name):
 //! ```toml
@@ -223,96 +224,44 @@ impl JointMap {
         })
     }
 
-    /// Picks a built-in map that fits the skeleton, telling MotionBuilder-style A from AnimatedDrawings
-    /// by the up axis of the rest pose; otherwise guesses from names.
+    /// Finds the map from the skeleton's structure (see [`super::structure`]). Where the points
+    /// found are those of a built-in convention, that convention is returned, with its units.
     pub fn detect(skel: &Skeleton) -> Result<JointMap, MotionError> {
+        let found = super::structure::analyse(skel).into_map()?;
+        let want = found.resolve(skel)?;
         let rest = skel.rest_positions();
         for m in Self::builtins() {
-            if let Ok(idx) = m.resolve(skel) {
-                let up = crate::skeleton::detect_up(&rest, idx.head, idx.left.ankle);
-                if m.up.is_none_or(|u| u == up) {
-                    return Ok(m);
-                }
+            if m.resolve(skel)
+                .is_ok_and(|idx| same_points(&idx, &want, &rest))
+                && m.up.is_none_or(|u| Some(u) == found.up)
+            {
+                return Ok(m);
             }
         }
-        Self::guess(skel)
-    }
-
-    /// Guesses a map from joint names (`Left`/`Right`/`l`/`r`/`_L`/`.R` sides; `UpLeg`, `Thigh`, `Shin`, ...).
-    pub fn guess(skel: &Skeleton) -> Result<JointMap, MotionError> {
-        let names = &skel.names;
-        let find_center = |cands: &[&str]| -> Option<String> {
-            for c in cands {
-                if let Some(n) = names
-                    .iter()
-                    .find(|n| side_of(n).1.eq_ignore_ascii_case(c) && side_of(n).0.is_none())
-                {
-                    return Some(n.clone());
-                }
-            }
-            None
-        };
-        let find = |want: char, cands: &[&str]| -> Option<String> {
-            for c in cands {
-                if let Some(n) = names.iter().find(|n| {
-                    let (s, base) = side_of(n);
-                    s == Some(want) && base.eq_ignore_ascii_case(c)
-                }) {
-                    return Some(n.clone());
-                }
-            }
-            None
-        };
-        let missing = |what: &str| {
-            MotionError::JointMap(format!("could not guess the {what} joint from the names"))
-        };
-        let side_map = |s: char| -> Result<SideMap, MotionError> {
-            let ankle = find(s, &["foot", "ankle"]).ok_or_else(|| missing("ankle"))?;
-            let toe = find(s, &["toebase", "toe", "toes", "ball"])
-                .map(|t| {
-                    if skel.index(&format!("{t}_end")).is_some() {
-                        format!("{t}_end")
-                    } else {
-                        t
-                    }
-                })
-                .or_else(|| {
-                    skel.index(&format!("{ankle}_end"))
-                        .map(|_| format!("{ankle}_end"))
-                })
-                .ok_or_else(|| missing("toe"))?;
-            Ok(SideMap {
-                shoulder: find(s, &["upperarm", "shldr", "arm", "uparm"])
-                    .ok_or_else(|| missing("shoulder"))?,
-                elbow: find(s, &["forearm", "lowerarm", "elbow"])
-                    .ok_or_else(|| missing("elbow"))?,
-                hand: find(s, &["hand", "wrist"]).ok_or_else(|| missing("hand"))?,
-                hip: find(s, &["upleg", "thigh", "upperleg", "femur"])
-                    .ok_or_else(|| missing("hip"))?,
-                knee: find(s, &["leg", "shin", "lowerleg", "knee", "calf", "tibia"])
-                    .ok_or_else(|| missing("knee"))?,
-                ankle,
-                toe,
-            })
-        };
-        Ok(JointMap {
-            convention: "guessed".into(),
-            hips: find_center(&["hips", "hip", "pelvis", "root"])
-                .or_else(|| names.first().cloned())
-                .ok_or_else(|| missing("hips"))?,
-            neck: find_center(&["neck", "neck1", "neck_01"]).ok_or_else(|| missing("neck"))?,
-            head: find_center(&["head"]).ok_or_else(|| missing("head"))?,
-            unit_scale: None,
-            up: None,
-            left: side_map('l')?,
-            right: side_map('r')?,
-        })
+        Ok(found)
     }
 }
 
+/// Whether two resolved maps put every role at the same rest position (a zero-offset helper and
+/// its child are the same point).
+fn same_points(a: &MapIdx, b: &MapIdx, rest: &[nalgebra::Point3<f64>]) -> bool {
+    let side = |s: &SideIdx| [s.shoulder, s.elbow, s.hand, s.hip, s.knee, s.ankle, s.toe];
+    let pa = [a.hips, a.neck, a.head]
+        .into_iter()
+        .chain(side(&a.left))
+        .chain(side(&a.right));
+    let pb = [b.hips, b.neck, b.head]
+        .into_iter()
+        .chain(side(&b.left))
+        .chain(side(&b.right));
+    pa.zip(pb).all(|(i, j)| (rest[i] - rest[j]).norm() < 1e-9)
+}
+
 /// Splits a name into side (`'l'`/`'r'`) and base: `LeftUpLeg` → (l, `UpLeg`), `lShin` → (l, `Shin`),
-/// `thigh_R` → (r, `thigh`).
+/// `thigh_R` → (r, `thigh`), `mixamorig:LeftArm` → (l, `Arm`) (a namespace before `:` or `|` is
+/// dropped).
 pub fn side_of(name: &str) -> (Option<char>, &str) {
+    let name = name.rsplit([':', '|']).next().unwrap_or(name);
     let lower = name.to_ascii_lowercase();
     for (p, s) in [("left", 'l'), ("right", 'r')] {
         if lower.starts_with(p) {

@@ -78,6 +78,17 @@ fn foot_rot(yaw: f64, pitch: f64) -> UnitQuaternion<f64> {
 /// Frames over which a planted foot's target blends in from and out to the source's.
 const BLEND: usize = 4;
 
+/// Weight per rad² of the pull towards the previous frame's pose: a joint 0.1 rad (5.7°) away
+/// costs as much as a target missed by 5.5 mm. It decides what the targets leave free, and it
+/// keeps a limb on its branch where another branch would reach a little better: measured on the
+/// shared clips, 1e-4 still let swing legs and arms jump between branches (idle right arm,
+/// squats right shoulder, walk hip yaws: 1-14 reversals per second), 3e-3 brought every clip
+/// to at most 1 with hand and foot errors within 1 cm.
+const CONTINUITY: f64 = 3e-3;
+
+/// Extra solves of the first frame before the clip starts.
+const SETTLE: usize = 3;
+
 /// Share of the motor speed limit a retargeted step may use (slightly inside the limit).
 const SPEED_MARGIN: f64 = 0.995;
 
@@ -203,6 +214,7 @@ pub fn retarget(
                 knee,
                 ankle,
                 foot: foot_rot(yaw, pitch - rest_pitch[s]),
+                flat: 0.0,
             }
         };
         leg_t.push([mk(0), mk(1)]);
@@ -263,6 +275,10 @@ pub fn retarget(
                 let t = &mut leg_t[j][s];
                 t.ankle += (plant - t.ankle) * w;
                 t.foot = t.foot.try_slerp(&q, w, 1e-9).unwrap_or(q);
+                // The orientation's weight comes in quadratically: a swing foot pointing far from
+                // flat (08_08: 61° of ankle pitch) turned 30° in one frame when the first blend
+                // frame gave it a fifth of the stance weight at once.
+                t.flat = t.flat.max(w * w);
             }
             k = e;
         }
@@ -322,17 +338,18 @@ pub fn retarget(
         sites: legs,
         margin: opts.support_margin,
     };
-    let mut bounds = vec![(f64::NEG_INFINITY, f64::INFINITY); model.joints.len()];
-    for k in 0..n {
-        // From the second frame on, every joint stays within what its motor can turn in one cycle.
-        let win = (k > 0).then_some(&bounds[..]);
+    // One frame's solve: arms, head, then legs and torso; returns the torso.
+    let solve_frame = |k: usize,
+                       angles: &mut Vec<f64>,
+                       near: Option<(&[f64], f64)>,
+                       leg_t: &[[LegTargets; 2]]| {
         for s in 0..2 {
             let (hand, elbow) = (arm_t[k][s].1, arm_t[k][s].0);
-            arm_solvers[s].solve(model, &opts.ik, &mut angles, hand, elbow, win);
+            arm_solvers[s].solve(model, &opts.ik, angles, hand, elbow, near);
         }
         if let (Some(a), Some(b)) = (hj1, hj2) {
             for (j, v) in [(a, head_angles[k].0), (b, head_angles[k].1)] {
-                let (lo, hi) = window(&model.joints[j], win.and_then(|w| w.get(j)));
+                let (lo, hi) = window(&model.joints[j], None);
                 angles[j] = v.clamp(lo, hi);
             }
         }
@@ -345,13 +362,27 @@ pub fn retarget(
         // more than 5 mm off the frame before left 141_16 on type 4 sliding 1.1 cm instead of 0.5.)
         let touchdown = [0, 1].map(|s| stance[s][k] && k > 0 && !stance[s][k - 1]);
         leg_solver.solve(
-            &mut angles,
+            angles,
             &mut torso,
             &leg_t[k],
             [0, 1].map(|s| stance[s][k] && !touchdown[s]),
             &support[k],
-            win,
+            near,
         );
+        (torso, touchdown)
+    };
+    // Pass 1, forward: every solve is pulled towards the frame before (continuity). The solves
+    // are not held inside the motors' speed window: where a target was out of the legs' reach,
+    // the window-bound leg solve and the rigid plant correction after it swung between two poses
+    // on alternate frames, each step exactly at the limit (fair1: right knee -17.6, -10.6, -17.6,
+    // ...; 104 reversals per second). The speed limit is applied to the solved motion afterwards.
+    // The first frame is solved SETTLE + 1 times, each pulled towards the last, so the clip
+    // starts from a settled pose rather than from wherever the zero pose's solve stopped.
+    let mut previous = angles.clone();
+    for pass in 0..n + SETTLE {
+        let k = pass.saturating_sub(SETTLE);
+        let near = (pass > 0).then_some((&previous[..], CONTINUITY));
+        let (torso, touchdown) = solve_frame(k, &mut angles, near, &leg_t);
         if touchdown.iter().any(|&t| t) {
             let d = model.deltas(&torso, &angles);
             for s in (0..2).filter(|&s| touchdown[s]) {
@@ -361,9 +392,9 @@ pub fn retarget(
                 replant(&mut leg_t, s, k, end, off);
             }
         }
-        for (b, (a, j)) in bounds.iter_mut().zip(angles.iter().zip(&model.joints)) {
-            let cap = j.max_speed * DT * SPEED_MARGIN;
-            *b = (a - cap, a + cap);
+        previous.copy_from_slice(&angles);
+        if pass < SETTLE {
+            continue;
         }
         torsos.push(torso);
         all.push(angles.clone());

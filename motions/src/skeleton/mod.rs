@@ -166,7 +166,8 @@ pub struct Motion {
 }
 
 /// Whether frame 0 is a synthetic rest/T-pose: the pose jumps between frames 0 and 1 by far more
-/// than between any later neighbours (5 × their 99th percentile, or 12 × their median). `pos` are FK positions relative to the root.
+/// than between any later neighbours (5 × their 99th percentile, or 12 × their median), or than
+/// the two steps right after (8 ×). `pos` are FK positions relative to the root.
 pub fn first_frame_is_tpose(rel: &[Vec<Vector3<f64>>]) -> bool {
     if rel.len() < 4 {
         return false;
@@ -184,7 +185,11 @@ pub fn first_frame_is_tpose(rel: &[Vec<Vector3<f64>>]) -> bool {
     // The median guards against files whose later frames have a few glitches of their own (08_08:
     // finger and eye joints jump by 18 cm at its 99th percentile, above a fifth of its T-pose jump).
     let median = later[later.len() / 2];
-    first > 5.0 * p99.max(1e-9) || first > 12.0 * median.max(1e-9)
+    // And a T-pose is a jump the next frames do not continue: at low frame rates every step is
+    // large (02_01 at 24 fps: its T-pose jump was only 4.3 times the 99th percentile), but the
+    // steps right after the jump are still small.
+    let next = step(&rel[1], &rel[2]).max(step(&rel[2], &rel[3]));
+    first > 5.0 * p99.max(1e-9) || first > 12.0 * median.max(1e-9) || first > 8.0 * next.max(1e-9)
 }
 
 impl Motion {

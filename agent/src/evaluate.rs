@@ -9,11 +9,15 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use spark_motions::clip::{Clip, Frame, TorsoPose};
+use spark_motions::clip::{Clip, Contacts, Frame, TorsoPose};
 use tracing::{info, warn};
 
 /// Times an evaluation episode is tried before the evaluation fails.
 const EPISODE_ATTEMPTS: usize = 3;
+
+/// A foot whose force sensor (FRP) carries more than this (N, vertical) is in contact in the
+/// robot's recorded motion (the Nao weighs about 45 N; a foot just touching reads a few N).
+pub const CONTACT_FORCE_N: f64 = 2.0;
 
 use crate::a3c::ActorCritic;
 use crate::env::reference::{PoseFeatures, Reference};
@@ -45,7 +49,8 @@ pub struct EpisodeResult {
     pub foot_lift: [f64; 2],
     /// Where the recording went.
     pub recording: Option<PathBuf>,
-    /// The robot's motion as a clip (measured angles and torso poses).
+    /// The robot's motion as a clip (measured angles, torso poses, and feet in contact by their
+    /// force sensors).
     pub motion: Clip,
 }
 
@@ -197,7 +202,10 @@ pub fn run_episode(driver: &Driver<'_>, env: &mut Env) -> Result<EpisodeResult, 
             motion.frames.push(Frame {
                 angles_deg: s.angles.iter().map(|a| a.to_degrees()).collect(),
                 torso: Some(TorsoPose::from_iso(&s.torso)),
-                contacts: None,
+                contacts: Some(Contacts {
+                    left: s.foot_force[0] > CONTACT_FORCE_N,
+                    right: s.foot_force[1] > CONTACT_FORCE_N,
+                }),
                 effectors: None,
                 targets: None,
             });

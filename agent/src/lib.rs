@@ -7,9 +7,11 @@
 //! * [`servers`]: `spark-server` processes the agent starts for its workers.
 //! * [`train`]: the training run: workers, progress, checkpoints, logs, the learning curve.
 //! * [`evaluate`]: deterministic evaluation, the open-loop baseline, recorded episodes.
+//! * [`check`]: a clip played open loop on a real server: falls, foot slip, CoM share.
 //! * [`episode`]: recorded episodes and their replay over the wire.
 
 pub mod a3c;
+pub mod check;
 pub mod client;
 pub mod env;
 pub mod episode;

@@ -117,7 +117,8 @@ impl WorldArgs {
         }
     }
 
-    fn eval_world(&self, log: Option<PathBuf>) -> anyhow::Result<EvalWorld> {
+    /// Where evaluation episodes run: the first `--server`, or a fresh server each.
+    pub(crate) fn eval_world(&self, log: Option<PathBuf>) -> anyhow::Result<EvalWorld> {
         Ok(match self.servers.first() {
             Some(a) => EvalWorld::External(*a),
             None => EvalWorld::Spawn(ServerSpec {

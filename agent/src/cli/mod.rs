@@ -4,6 +4,7 @@
 //! may stand before or after the subcommand; a server flag with a subcommand that starts no
 //! server (or more than one `--server` where one is used) is an error, not ignored.
 
+mod check;
 pub mod learn;
 pub mod motions;
 
@@ -53,7 +54,7 @@ impl LogArgs {
 enum Command {
     /// Retarget a BVH motion capture file onto the Nao.
     Retarget(motions::RetargetArgs),
-    /// Inspect, render, export and make clips.
+    /// Inspect, render, export, make and check clips.
     #[command(subcommand)]
     Clip(motions::ClipCommand),
     /// Train a policy to imitate a clip (A3C, one server per worker).

@@ -1,4 +1,5 @@
-//! The motion subcommands: `retarget` and `clip info|render|export-bvh|make`.
+//! The motion subcommands: `retarget` and `clip info|render|export-bvh|make` (`clip check`, which
+//! needs a server, is in `check`).
 
 use std::path::PathBuf;
 
@@ -88,6 +89,8 @@ pub enum ClipCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Play a clip open loop on a real server: falls, foot slip and CoM share of the robot.
+    Check(super::check::CheckArgs),
     /// Make a hand-made clip: wave, squat, hands-opposite, walk-in-place.
     Make {
         /// Clip kind.
@@ -239,6 +242,7 @@ pub fn clip(c: ClipCommand) -> anyhow::Result<()> {
             std::fs::write(&out, spark_motions::bvh::write(&b))
                 .with_context(|| out.display().to_string())?;
         }
+        ClipCommand::Check(a) => super::check::check(a)?,
         ClipCommand::Make {
             kind,
             out,

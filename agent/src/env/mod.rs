@@ -356,7 +356,7 @@ impl Env {
         let features = PoseFeatures::of(model, &s.torso, &s.angles);
         let rewards = &self.config.rewards;
         let parts = rewards.reward(&s, &features, next, &reference.active);
-        let fallen = rewards.fallen(&s);
+        let fallen = rewards.fallen(&s, next);
         let clip_over = !self.reference.looping && self.start + self.k + 1 >= self.reference.len();
         let truncated = !fallen && (self.k >= self.config.max_steps || clip_over);
         let mut reward = parts.total();

@@ -49,8 +49,14 @@ pub struct Balance {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Termination {
-    /// A torso centre lower than this (m) is a fall.
+    /// A torso centre lower than this (m) is a fall, where the reference is not itself lower.
     pub fall_height: f64,
+    /// Where the reference's torso is lower than `fall_height + fall_drop` (a deep squat), a torso
+    /// more than this below the reference's (m) is a fall instead. The retargeted CMU 13_29 squats
+    /// bottom out with the torso at 0.220 m: an absolute 0.22 m called the robot fallen
+    /// whenever it tracked the squat to the bottom.
+    #[serde(default = "default_fall_drop")]
+    pub fall_drop: f64,
     /// A torso tilted more than this (degrees) is a fall.
     pub fall_tilt_deg: f64,
     /// Subtracted once when an episode ends by a fall.
@@ -75,6 +81,10 @@ pub struct RewardConfig {
     pub balance: Balance,
     /// Falls.
     pub termination: Termination,
+}
+
+fn default_fall_drop() -> f64 {
+    0.08
 }
 
 /// Why a reward file was refused.
@@ -114,9 +124,17 @@ impl RewardConfig {
         RewardConfig::parse(&text)
     }
 
-    /// Whether the robot has fallen.
-    pub fn fallen(&self, s: &Sensed) -> bool {
-        s.height() < self.termination.fall_height || s.tilt_deg() > self.termination.fall_tilt_deg
+    /// Whether the robot has fallen, while the reference is at `r`.
+    pub fn fallen(&self, s: &Sensed, r: &RefFrame) -> bool {
+        let t = &self.termination;
+        s.height() < self.fall_height(r) || s.tilt_deg() > t.fall_tilt_deg
+    }
+
+    /// The torso height (m) under which the robot has fallen, while the reference is at `r`.
+    pub fn fall_height(&self, r: &RefFrame) -> f64 {
+        let t = &self.termination;
+        t.fall_height
+            .min(r.torso.translation.vector.z - t.fall_drop)
     }
 
     /// The reward of reaching `s` (with features `f`) when the reference is `r`.
@@ -157,7 +175,10 @@ impl RewardConfig {
             b.gyro_bonus
         } else {
             0.0
-        } + if s.height() > b.height_threshold {
+        } + if s.height()
+            > b.height_threshold
+                .min(r.torso.translation.vector.z - 0.5 * self.termination.fall_drop)
+        {
             b.height_bonus
         } else {
             0.0

@@ -116,7 +116,8 @@ impl SourceTrack {
         self.pos.is_empty()
     }
 
-    /// Stance per frame for one side: ankle near its lowest height and slow.
+    /// Stance per frame for one side: ankle near its lowest height and slow, the foot flat or on
+    /// its heel.
     pub fn stance(&self, side: &SideIdx, dt: f64) -> Vec<bool> {
         let n = self.len();
         let mut z: Vec<f64> = self.pos.iter().map(|p| p[side.ankle].z).collect();
@@ -130,7 +131,10 @@ impl SourceTrack {
                 let speed = (v.x * v.x + v.y * v.y).sqrt() / dt;
                 let h = self.pos[k][side.ankle].z - ground;
                 let toe = self.pos[k][side.toe].z;
-                h < 0.035 && speed < 0.3 && toe < ground + 0.04
+                // Flat, or on the heel with the toes up (141_16 stands with its right toes 10 cm
+                // above the ankle all clip long); a foot rolling onto its toes is leaving.
+                let planted = toe < ground + 0.04 || toe > self.pos[k][side.ankle].z;
+                h < 0.035 && speed < 0.3 && planted
             })
             .collect();
         clean_runs(&mut s, 3, 4);

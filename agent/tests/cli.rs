@@ -167,3 +167,96 @@ fn retarget_reports_a_missing_file() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("nope.bvh"));
 }
+
+/// The shared Daz-style idle clip renamed into the issue's anatomical rig
+/// (`LeftCollar > LeftShoulder > LeftElbow > LeftWrist`, `LeftHip > LeftKnee > LeftAnkle`,
+/// `Chest/Chest2`) at 30 fps, written to `path`; `toes` false drops the feet's End Sites.
+fn anatomical_rig(path: &Path, toes: bool) {
+    let text =
+        std::fs::read_to_string(shared("cmu_10_01_idle_daz_excerpt.bvh")).expect("shared clip");
+    let mut b = spark_motions::bvh::parse(&text).expect("shared clip parses");
+    let mut names = vec![
+        ("hip".to_string(), "Hips".to_string()),
+        ("abdomen".into(), "Chest".into()),
+        ("chest".into(), "Chest2".into()),
+    ];
+    for (s, long) in [("l", "Left"), ("r", "Right")] {
+        for (a, z) in [
+            ("Collar", "Collar"),
+            ("Shldr", "Shoulder"),
+            ("ForeArm", "Elbow"),
+            ("Hand", "Wrist"),
+            ("Thigh", "Hip"),
+            ("Shin", "Knee"),
+            ("Foot", "Ankle"),
+        ] {
+            names.push((format!("{s}{a}"), format!("{long}{z}")));
+        }
+    }
+    for (old, new) in &names {
+        let j = b.joint_index(old).expect("a Daz joint");
+        b.joints[j].name = new.clone();
+        if !toes && new.ends_with("Ankle") {
+            b.joints[j].end_site = None;
+        }
+    }
+    b.frames = b.frames.iter().step_by(4).cloned().collect();
+    b.frame_time *= 4.0;
+    std::fs::write(path, spark_motions::bvh::write(&b)).expect("rig written");
+}
+
+#[test]
+fn an_anatomical_rig_retargets_without_a_map_and_writes_its_map() {
+    if !Path::new(&shared("cmu_10_01_idle_daz_excerpt.bvh")).exists() {
+        eprintln!("shared clips not available");
+        return;
+    }
+    let d = scratch("anatomical");
+    let rig = d.join("rig.bvh");
+    anatomical_rig(&rig, true);
+    let clip = d.join("clip.json");
+    let out = ok(&["retarget", s(&rig), "--out", s(&clip)]);
+    assert!(out.contains("structure convention"), "{out}");
+    assert!(out.contains("chatter"), "{out}");
+    let map = d.join("map.toml");
+    let wrote = ok(&["retarget", s(&rig), "--write-map", s(&map)]);
+    assert!(wrote.contains("complete"), "{wrote}");
+    let text = std::fs::read_to_string(&map).expect("map written");
+    assert!(text.contains("hand = \"LeftWrist\""), "{text}");
+    assert!(text.contains("knee = \"RightKnee\""), "{text}");
+    // The written map is a map the retargeting takes.
+    ok(&[
+        "retarget",
+        s(&rig),
+        "--map",
+        s(&map),
+        "--out",
+        s(&d.join("again.json")),
+    ]);
+}
+
+#[test]
+fn an_unmappable_rig_is_told_its_chains_and_gets_a_template() {
+    if !Path::new(&shared("cmu_10_01_idle_daz_excerpt.bvh")).exists() {
+        eprintln!("shared clips not available");
+        return;
+    }
+    let d = scratch("unmappable");
+    let rig = d.join("rig.bvh");
+    anatomical_rig(&rig, false);
+    let o = agent(&["retarget", s(&rig), "--out", s(&d.join("clip.json"))]);
+    assert!(!o.status.success(), "a rig without toes retargeted");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("LeftHip > LeftKnee > LeftAnkle") && err.contains("--write-map"),
+        "{err}"
+    );
+    let map = d.join("map.toml");
+    let wrote = ok(&["retarget", s(&rig), "--write-map", s(&map)]);
+    assert!(wrote.contains("fill in"), "{wrote}");
+    let text = std::fs::read_to_string(&map).expect("template written");
+    assert!(
+        text.contains("toe = \"\"") && text.contains("ankle = \"LeftAnkle\""),
+        "{text}"
+    );
+}

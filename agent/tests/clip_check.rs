@@ -1,0 +1,110 @@
+//! Retargeted clips of sources that stand with their feet planted play open loop on a real
+//! `spark-server` without falling, and `spark-agent clip check` says so, or says that a walk fell.
+
+use std::path::Path;
+use std::process::Command;
+use std::sync::Arc;
+
+use spark_agent::check::check_clip;
+use spark_agent::evaluate::EvalWorld;
+use spark_agent::servers::ServerSpec;
+use spark_agent::train::RunSettings;
+use spark_agent::train::settings::ClipSource;
+use spark_motions::nao::NaoModel;
+use spark_motions::retarget::{RetargetOptions, retarget_bvh};
+
+fn shared(name: &str) -> String {
+    format!("{}/../../shared/mocap/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Retargets a shared clip (at `fps` if given) onto type 0 and writes it into `dir`.
+fn retargeted(dir: &Path, name: &str, fps: Option<f64>) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(shared(name)).expect("shared clip");
+    let mut b = spark_motions::bvh::parse(&text).expect("parses");
+    if let Some(f) = fps {
+        b.frame_time = 1.0 / f;
+    }
+    let model = NaoModel::load(0).unwrap();
+    let clip = retarget_bvh(&b, &model, &RetargetOptions::default()).expect("retargets");
+    let path = dir.join(name.replace(".bvh", ".json"));
+    clip.save(&path).expect("saved");
+    path
+}
+
+#[test]
+fn standing_sources_play_open_loop_without_falling() {
+    if !Path::new(&shared("cmu_10_01_idle_daz_excerpt.bvh")).exists() {
+        eprintln!("shared clips not available");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let spec = ServerSpec {
+        binary: spark_e2e::server_binary(),
+        flags: Vec::new(),
+        log: None,
+    };
+    for (name, fps) in [
+        ("fair1_wave_hello_animdrawings.bvh", None),
+        ("cmu_13_29_squats_mb_excerpt.bvh", None),
+        ("cmu_10_01_idle_daz_excerpt.bvh", None),
+        ("cmu_141_16_wave_mb_reexport.bvh", None),
+        // The rate SOURCES.md suggests for subject 141.
+        ("cmu_141_16_wave_mb_reexport.bvh", Some(60.0)),
+    ] {
+        let path = retargeted(dir.path(), name, fps);
+        let mut settings = RunSettings::new(ClipSource::File(path.clone()));
+        let clip = settings.clip.load(0).unwrap();
+        settings.max_steps = clip.frames.len();
+        let reference = Arc::new(settings.reference().unwrap());
+        let report = check_clip(
+            &clip,
+            reference,
+            settings.env_config(None),
+            &EvalWorld::Spawn(spec.clone()),
+            1,
+            None,
+        )
+        .unwrap();
+        println!("{report}");
+        let played = &report.episodes[0];
+        assert!(!played.fell, "{name} at {fps:?} fps fell:\n{report}");
+        assert!(
+            played.seconds + 0.05 >= report.clip_seconds,
+            "{name}: played {} s of {}",
+            played.seconds,
+            report.clip_seconds
+        );
+        assert!(played.robot.com_support_share > 0.8, "{report}");
+    }
+}
+
+#[test]
+fn clip_check_reports_a_walk_and_fails_exactly_when_it_fell() {
+    if !Path::new(&shared("cmu_02_01_walk_mb.bvh")).exists() {
+        eprintln!("shared clips not available");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = retargeted(dir.path(), "cmu_02_01_walk_mb.bvh", None);
+    let o = Command::new(env!("CARGO_BIN_EXE_spark-agent"))
+        .args(["clip", "check", path.to_str().unwrap(), "--server-bin"])
+        .arg(spark_e2e::server_binary())
+        .output()
+        .expect("spark-agent runs");
+    let out = String::from_utf8_lossy(&o.stdout);
+    let row = out
+        .lines()
+        .find(|l| l.starts_with("robot 0"))
+        .unwrap_or_else(|| panic!("no robot row:\n{out}"));
+    let fell = row.split_whitespace().nth(2) == Some("yes");
+    assert_eq!(
+        o.status.success(),
+        !fell,
+        "{out}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.contains("foot slip") && out.contains("CoM share"),
+        "{out}"
+    );
+}

@@ -21,6 +21,7 @@ pub const CONTACT_FORCE_N: f64 = 2.0;
 
 use crate::a3c::ActorCritic;
 use crate::env::reference::{PoseFeatures, Reference};
+use crate::env::reset::ResetReport;
 use crate::env::{Env, EnvConfig, EnvError};
 use crate::episode::Recorder;
 use crate::servers::{ServerProcess, ServerSpec};
@@ -59,6 +60,9 @@ pub struct EpisodeResult {
 pub struct Report {
     /// Every episode.
     pub episodes: Vec<EpisodeResult>,
+    /// How the last episode was reset (what could not be, on a server without Spark-RS's
+    /// extensions).
+    pub reset: Option<ResetReport>,
 }
 
 impl Report {
@@ -113,6 +117,7 @@ pub fn evaluate(
 ) -> Result<Report, EnvError> {
     config.random_start = false;
     let mut results = Vec::with_capacity(episodes);
+    let mut reset = None;
     for k in 0..episodes {
         let mut attempt = 0;
         let (mut result, mut env, _server) = loop {
@@ -145,6 +150,7 @@ pub fn evaluate(
                 Err(e) => return Err(e),
             }
         };
+        reset = env.last_reset().cloned();
         if let (Some(dir), Some(rec)) = (record_dir, env.take_recorder()) {
             std::fs::create_dir_all(dir)
                 .map_err(|e| EnvError::World(format!("{}: {e}", dir.display())))?;
@@ -163,7 +169,10 @@ pub fn evaluate(
         );
         results.push(result);
     }
-    Ok(Report { episodes: results })
+    Ok(Report {
+        episodes: results,
+        reset,
+    })
 }
 
 /// One episode from frame 0.

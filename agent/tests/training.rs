@@ -62,6 +62,7 @@ fn a_short_run_beats_the_untrained_policy() {
     let env = Env::new(s.env_config(None), reference, 0);
     let shape = ModelShape {
         observation: env.observation_len() as i64,
+        actor_observation: env.actor_observation_len() as i64,
         action: env.action_len() as i64,
         hidden: s.a3c.hidden,
     };

@@ -1,9 +1,13 @@
 //! The actor and the critic: two separate multilayer perceptrons over the observation.
 //!
-//! * Actor: two shared hidden layers of ReLU units, then a mean head squashed to [-1, 1]
-//!   with tanh (the action range) and a learned, state-independent log standard deviation
-//!   clamped to [`LOG_STD_MIN`, `LOG_STD_MAX`].
-//! * Critic: its own two hidden layers and a scalar value head.
+//! * Actor: two shared hidden layers of ReLU units over the observation's first
+//!   [`ModelShape::actor_observation`] values (what SimSpark's perceptors give, see
+//!   `env::observation`), then a mean head squashed to [-1, 1] with tanh (the action range)
+//!   and a learned, state-independent log standard deviation clamped to [`LOG_STD_MIN`,
+//!   [`LOG_STD_MAX`].
+//! * Critic: its own two hidden layers over the whole observation (the actor's part and the
+//!   server's ground truth) and a scalar value head. Only training needs the critic, so a
+//!   trained actor runs where there is no ground truth.
 
 use serde::{Deserialize, Serialize};
 use tch::nn::{self, Module as _};
@@ -17,12 +21,27 @@ pub const LOG_STD_MAX: f64 = 0.5;
 /// Network sizes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ModelShape {
-    /// Observation length.
+    /// Observation length (the critic's input).
     pub observation: i64,
+    /// Length of the observation's first part the actor sees (0: all of it, as checkpoints from
+    /// before the split have it).
+    #[serde(default)]
+    pub actor_observation: i64,
     /// Action length.
     pub action: i64,
     /// Units per hidden layer.
     pub hidden: i64,
+}
+
+impl ModelShape {
+    /// Inputs of the actor.
+    pub fn actor_len(&self) -> i64 {
+        if self.actor_observation > 0 {
+            self.actor_observation.min(self.observation)
+        } else {
+            self.observation
+        }
+    }
 }
 
 /// The policy and value networks on one variable store.
@@ -77,7 +96,7 @@ impl ActorCritic {
     fn build(shape: ModelShape, initial_log_std: f64) -> ActorCritic {
         let vs = nn::VarStore::new(tch::Device::Cpu);
         let root = vs.root();
-        let actor = mlp(&(&root / "actor"), shape.observation, shape.hidden);
+        let actor = mlp(&(&root / "actor"), shape.actor_len(), shape.hidden);
         let mean = nn::linear(
             &root / "actor" / "mean",
             shape.hidden,
@@ -117,7 +136,9 @@ impl ActorCritic {
 
     /// Runs both networks on a batch of observations `[batch, observation]`.
     pub fn forward(&self, obs: &Tensor) -> Forward {
-        let h = self.actor.forward(obs);
+        let h = self
+            .actor
+            .forward(&obs.narrow(-1, 0, self.shape.actor_len()));
         Forward {
             mean: self.mean.forward(&h).tanh(),
             log_std: self.log_std.clamp(LOG_STD_MIN, LOG_STD_MAX),
@@ -125,12 +146,14 @@ impl ActorCritic {
         }
     }
 
-    /// The deterministic action (the mean) for one observation.
+    /// The deterministic action (the mean) for one observation: a whole one, or only its
+    /// actor's part (the critic's is not needed to act).
     pub fn act_deterministic(&self, obs: &[f32]) -> Vec<f32> {
+        let n = (self.shape.actor_len() as usize).min(obs.len());
         tch::no_grad(|| {
-            let x = Tensor::from_slice(obs).unsqueeze(0);
-            let f = self.forward(&x);
-            Vec::<f32>::try_from(f.mean.squeeze_dim(0)).unwrap_or_default()
+            let x = Tensor::from_slice(&obs[..n]).unsqueeze(0);
+            let h = self.actor.forward(&x);
+            Vec::<f32>::try_from(self.mean.forward(&h).tanh().squeeze_dim(0)).unwrap_or_default()
         })
     }
 }

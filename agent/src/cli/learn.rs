@@ -306,6 +306,11 @@ pub fn train(a: TrainArgs, world: &WorldArgs) -> anyhow::Result<()> {
 }
 
 fn print_report(label: &str, r: &Report) {
+    if let Some(reset) = &r.reset {
+        for l in reset.limitations() {
+            println!("{label}: could not reset exactly: {l}");
+        }
+    }
     let [left, right] = r.foot_lift();
     println!(
         "{label}: {} episodes of {:.1} s, tracking error {:.2}°, falls {:.0}%, mean return {:.3}, foot lift left {:.1} cm, right {:.1} cm",

@@ -57,11 +57,7 @@ impl TrainerLink {
     ) -> Vec<TrainerCommand> {
         let target = Target::player(team, unum);
         vec![
-            TrainerCommand::Agent(AgentCommand {
-                target,
-                move_to: Some(AgentMove { pos, rot: yaw_deg }),
-                ..AgentCommand::default()
-            }),
+            Self::move_command(team, unum, pos, yaw_deg),
             TrainerCommand::SetJoints(JointAngles {
                 target,
                 angles: angles_deg
@@ -72,6 +68,16 @@ impl TrainerLink {
                 torso,
             }),
         ]
+    }
+
+    /// SimSpark's own rigid move: robot `(team, unum)` upright with its torso centre at `pos`,
+    /// facing `yaw_deg` (world frame, 0 facing +y), zero velocities; the joints stay as they are.
+    pub fn move_command(team: Team, unum: i64, pos: [f64; 3], yaw_deg: f64) -> TrainerCommand {
+        TrainerCommand::Agent(AgentCommand {
+            target: Target::player(team, unum),
+            move_to: Some(AgentMove { pos, rot: yaw_deg }),
+            ..AgentCommand::default()
+        })
     }
 
     /// Turns ground truth on for one robot.

@@ -5,10 +5,14 @@
 //! * [`observation`]: the robot's state from a perception and the normalised observation.
 //! * [`action`]: the baseline controller and how an action adds to it.
 //! * [`reward`]: imitation and balance rewards, early termination.
+//! * [`attitude`]: the torso's tilt estimated from GYR and ACC, what the actor sees of it.
+//! * [`reset`]: putting the robot at an episode's start, with or without Spark-RS's extensions.
 
 pub mod action;
+pub mod attitude;
 pub mod observation;
 pub mod reference;
+pub mod reset;
 pub mod reward;
 
 use std::net::SocketAddr;
@@ -24,20 +28,10 @@ use tracing::debug;
 use crate::client::{AgentSession, ClientError, Handshake, TrainerLink};
 use crate::episode::Recorder;
 use action::{ControlConfig, Controller};
-use observation::{Sensed, observation_len, observe};
+use observation::{Sensed, actor_observation_len, observation_len, observe};
 use reference::{PoseFeatures, Reference};
+use reset::ResetReport;
 use reward::{RewardConfig, RewardParts};
-
-/// A reset is verified by the joint angles reaching the pose asked for within this (degrees).
-const RESET_TOLERANCE_DEG: f64 = 1.5;
-/// Cycles to wait for a reset to show before sending it again.
-const RESET_WAIT_CYCLES: usize = 4;
-/// Where episodes happen (x, y in the world): in the left team's own half, clear of the ball
-/// on the centre spot and of the referee's kick-off rules (before kick-off a robot in the
-/// opponents' half or the centre circle is moved). The clip's torso offset is added to it.
-const TRAINING_SPOT: [f64; 2] = [-5.0, 0.0];
-/// Times a reset is sent before the environment gives up.
-const RESET_ATTEMPTS: usize = 3;
 
 /// Where and how the environment runs.
 #[derive(Debug, Clone)]
@@ -121,6 +115,10 @@ pub struct Env {
     recorder: Option<Recorder>,
     reconnects: u64,
     connected_once: bool,
+    /// Whether the server has Spark-RS's training extensions (unknown before the first reset).
+    extensions: Option<bool>,
+    /// How the last episode was reset.
+    last_reset: Option<ResetReport>,
 }
 
 impl Env {
@@ -152,12 +150,24 @@ impl Env {
             recorder: None,
             reconnects: 0,
             connected_once: false,
+            extensions: None,
+            last_reset: None,
         }
     }
 
-    /// Length of an observation.
+    /// Length of an observation (the actor's part, then the critic's).
     pub fn observation_len(&self) -> usize {
         observation_len(self.joints.len())
+    }
+
+    /// Length of the actor's part of an observation: what SimSpark's perceptors give.
+    pub fn actor_observation_len(&self) -> usize {
+        actor_observation_len(self.joints.len())
+    }
+
+    /// How the last episode was reset (`None` before the first).
+    pub fn last_reset(&self) -> Option<&ResetReport> {
+        self.last_reset.as_ref()
     }
 
     /// Length of an action.
@@ -253,53 +263,18 @@ impl Env {
         self.start = start.min(self.reference.len().saturating_sub(1));
         self.k = 0;
         self.state = None;
-        let reference = Arc::clone(&self.reference);
-        let frame = &reference.frames[self.start];
-        let pos = frame.torso.translation.vector;
-        let q = frame.torso.rotation.quaternion();
-        let angles: Vec<(String, f64)> = self
-            .joints
-            .iter()
-            .zip(&frame.angles)
-            .map(|(n, a)| (n.clone(), a.to_degrees()))
-            .collect();
-        let pose = TrainerLink::pose_commands(
-            Team::Left,
-            i64::from(self.config.handshake.unum),
-            [TRAINING_SPOT[0] + pos.x, TRAINING_SPOT[1] + pos.y, pos.z],
-            reference.yaw_deg(self.start),
-            &angles,
-            Some([q.w, q.i, q.j, q.k]),
+        let s = self.put_at_start()?;
+        let mut obs = Vec::with_capacity(self.observation_len());
+        let next = self.reference.frame(self.start, 1);
+        observe(
+            &s,
+            &next.angles,
+            self.reference.phase(self.start, 0),
+            next.torso.translation.vector.z,
+            &mut obs,
         );
-        let hold = vec![0.0; self.joints.len()];
-        for _attempt in 0..RESET_ATTEMPTS {
-            self.send_trainer(&pose)?;
-            // The trainer commands travel on another socket: give the server a moment to
-            // take them in before the `(syn)` that ends the cycle they should run in.
-            std::thread::sleep(Duration::from_millis(1));
-            for _ in 0..RESET_WAIT_CYCLES {
-                let (p, _) = self.exchange(&hold)?;
-                let s = Sensed::read(&p, &self.joints, None)?;
-                let reached = s
-                    .angles
-                    .iter()
-                    .zip(&frame.angles)
-                    .all(|(a, b)| (a - b).abs().to_degrees() < RESET_TOLERANCE_DEG);
-                if reached {
-                    let mut obs = Vec::with_capacity(self.observation_len());
-                    let next = self.reference.frame(self.start, 1);
-                    observe(
-                        &s,
-                        &next.angles,
-                        self.reference.phase(self.start, 0),
-                        &mut obs,
-                    );
-                    self.state = Some(s);
-                    return Ok(obs);
-                }
-            }
-        }
-        Err(EnvError::ResetNotApplied(RESET_ATTEMPTS))
+        self.state = Some(s);
+        Ok(obs)
     }
 
     fn send_trainer(&mut self, commands: &[TrainerCommand]) -> Result<(), ClientError> {
@@ -348,7 +323,7 @@ impl Env {
             .controller
             .velocities(&state.angles, next, current, action);
         let (p, wire) = self.exchange(&v)?;
-        let s = Sensed::read(&p, &self.joints, Some(&state)).inspect_err(|_| {
+        let s = Sensed::read(&p, &self.joints, Some(&state), None).inspect_err(|_| {
             self.session = None;
         })?;
         self.k += 1;
@@ -369,6 +344,7 @@ impl Env {
             &s,
             &target.angles,
             self.reference.phase(self.start, self.k),
+            target.torso.translation.vector.z,
             &mut observation,
         );
         let info = StepInfo {

@@ -124,10 +124,11 @@ impl RewardConfig {
         RewardConfig::parse(&text)
     }
 
-    /// Whether the robot has fallen, while the reference is at `r`.
+    /// Whether the robot has fallen, while the reference is at `r`. Without ground truth only
+    /// the estimated tilt can tell.
     pub fn fallen(&self, s: &Sensed, r: &RefFrame) -> bool {
         let t = &self.termination;
-        s.height() < self.fall_height(r) || s.tilt_deg() > t.fall_tilt_deg
+        (s.truth && s.height() < self.fall_height(r)) || s.tilt_deg() > t.fall_tilt_deg
     }
 
     /// The torso height (m) under which the robot has fallen, while the reference is at `r`.

@@ -105,6 +105,7 @@ pub fn train(
     let probe = Env::new(settings.env_config(None), Arc::clone(&reference), 0);
     let shape = ModelShape {
         observation: probe.observation_len() as i64,
+        actor_observation: probe.actor_observation_len() as i64,
         action: probe.action_len() as i64,
         hidden: settings.a3c.hidden,
     };

@@ -71,7 +71,8 @@ impl CheckReport {
 }
 
 /// Plays `clip` (already made into `reference`) open loop for `episodes` episodes from frame 0
-/// on `world`, recording them into `record_dir` if given.
+/// on `world`, recording them into `record_dir` if given (`episode-K.json`, and the robot's
+/// motion as a clip, `robot-K.json`).
 pub fn check_clip(
     clip: &Clip,
     reference: Arc<Reference>,
@@ -89,6 +90,15 @@ pub fn check_clip(
         episodes.max(1),
         record_dir,
     )?;
+    if let Some(dir) = record_dir {
+        // The robot's motions as clips, to render or inspect like any clip.
+        for (k, e) in report.episodes.iter().enumerate() {
+            let path = dir.join(format!("robot-{k}.json"));
+            e.motion
+                .save(&path)
+                .map_err(|err| EnvError::World(format!("{}: {err}", path.display())))?;
+        }
+    }
     Ok(CheckReport {
         clip_name: clip.name.clone(),
         clip_seconds: clip.duration(),

@@ -43,13 +43,16 @@ fn standing_sources_play_open_loop_without_falling() {
         flags: Vec::new(),
         log: None,
     };
-    for (name, fps) in [
-        ("fair1_wave_hello_animdrawings.bvh", None),
-        ("cmu_13_29_squats_mb_excerpt.bvh", None),
-        ("cmu_10_01_idle_daz_excerpt.bvh", None),
-        ("cmu_141_16_wave_mb_reexport.bvh", None),
+    // Clip, source rate override, lowest share of frames the robot's CoM must be over the feet
+    // its force sensors say are down (141_16 at its header's 120 fps moves its left foot for a
+    // third of a second, so the clip itself has that foot off the ground then).
+    for (name, fps, com) in [
+        ("fair1_wave_hello_animdrawings.bvh", None, 0.9),
+        ("cmu_13_29_squats_mb_excerpt.bvh", None, 0.9),
+        ("cmu_10_01_idle_daz_excerpt.bvh", None, 0.9),
+        ("cmu_141_16_wave_mb_reexport.bvh", None, 0.5),
         // The rate SOURCES.md suggests for subject 141.
-        ("cmu_141_16_wave_mb_reexport.bvh", Some(60.0)),
+        ("cmu_141_16_wave_mb_reexport.bvh", Some(60.0), 0.8),
     ] {
         let path = retargeted(dir.path(), name, fps);
         let mut settings = RunSettings::new(ClipSource::File(path.clone()));
@@ -74,7 +77,7 @@ fn standing_sources_play_open_loop_without_falling() {
             played.seconds,
             report.clip_seconds
         );
-        assert!(played.robot.com_support_share > 0.8, "{report}");
+        assert!(played.robot.com_support_share >= com, "{name}: {report}");
     }
 }
 

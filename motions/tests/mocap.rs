@@ -129,3 +129,29 @@ fn tpose_frames_and_floor_are_handled() {
         "floor of 08_08 not removed: lowest ankle {low}"
     );
 }
+
+/// Sources standing with their feet planted give clips whose centre of mass is over the support
+/// polygon in every frame, on types 0 and 4: the waves, the squats and the idle clip (CMU 141_16
+/// at the 60 fps SOURCES.md suggests; at its header's 120 fps its left foot moves at 0.38 m/s for
+/// a third of a second, which is no longer standing).
+#[test]
+fn standing_sources_keep_the_com_over_the_feet_in_every_frame() {
+    for ty in [0u8, 4] {
+        let model = NaoModel::load(ty).unwrap();
+        for (f, fps) in [
+            ("fair1_wave_hello_animdrawings.bvh", None),
+            ("cmu_13_29_squats_mb_excerpt.bvh", None),
+            ("cmu_10_01_idle_daz_excerpt.bvh", None),
+            ("cmu_141_16_wave_mb_reexport.bvh", Some(60.0)),
+        ] {
+            let mut b = load(f);
+            if let Some(fps) = fps {
+                b.frame_time = 1.0 / fps;
+            }
+            let clip = retarget_bvh(&b, &model, &RetargetOptions::default()).unwrap();
+            let r = QualityReport::of(&clip, &model);
+            assert_eq!(r.com_support_share, 1.0, "{f} type {ty}: {r}");
+            assert!(r.stance_slide_cm <= 1.0, "{f} type {ty}: {r}");
+        }
+    }
+}

@@ -137,7 +137,11 @@ impl SourceTrack {
                 h < 0.035 && speed < 0.3 && planted
             })
             .collect();
-        clean_runs(&mut s, 3, 4);
+        // A foot lifted for less than 5 frames (0.1 s) is a shuffle, not a step: it stays
+        // planted. The 13_29 squats lift the right foot for 3 frames: balancing onto the left
+        // foot and back within 0.3 s asked the CoM for 0.3 m/s sideways, and on SimSpark's
+        // physics the robot rolled over the standing foot's edge.
+        clean_runs(&mut s, 5, 4);
         s
     }
 }

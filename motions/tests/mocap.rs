@@ -15,18 +15,6 @@ fn report(name: &str, ty: u8) -> QualityReport {
     r
 }
 
-/// The hard targets that the pipeline meets by construction, on type 0 and type 4.
-#[test]
-fn no_limit_or_speed_violations_on_types_0_and_4() {
-    for ty in [0u8, 4] {
-        for f in ALL {
-            let r = report(f, ty);
-            assert_eq!(r.limit_violations, 0, "{f}");
-            assert_eq!(r.speed_violations, 0, "{f}");
-        }
-    }
-}
-
 /// The targets as reached (see the crate README): on types 0 and 4, hand and foot error mean
 /// <= 2 cm and stance sliding <= 1 cm on every clip, CoM over support in every frame of idle and
 /// squats. The waves' and walks' CoM shares are not targets (single stance while walking is dynamic)
@@ -35,13 +23,13 @@ fn no_limit_or_speed_violations_on_types_0_and_4() {
 fn measured_quality_does_not_regress() {
     // file, type, foot mean max cm, slide max cm, min CoM share
     let cases = [
-        ("cmu_141_16_wave_mb_reexport.bvh", 0, 2.0, 1.0, 0.29),
+        ("cmu_141_16_wave_mb_reexport.bvh", 0, 2.0, 1.0, 0.85),
         ("fair1_wave_hello_animdrawings.bvh", 0, 2.0, 1.0, 1.0),
         ("cmu_10_01_idle_daz_excerpt.bvh", 0, 2.0, 1.0, 1.0),
         ("cmu_13_29_squats_mb_excerpt.bvh", 0, 2.0, 1.0, 1.0),
         ("cmu_02_01_walk_mb.bvh", 0, 2.0, 1.0, 0.40),
         ("cmu_08_08_walk_daz.bvh", 0, 2.0, 1.0, 0.12),
-        ("cmu_141_16_wave_mb_reexport.bvh", 4, 2.0, 1.0, 0.29),
+        ("cmu_141_16_wave_mb_reexport.bvh", 4, 2.0, 1.0, 0.85),
         ("fair1_wave_hello_animdrawings.bvh", 4, 2.0, 1.0, 1.0),
         ("cmu_10_01_idle_daz_excerpt.bvh", 4, 2.0, 1.0, 1.0),
         ("cmu_13_29_squats_mb_excerpt.bvh", 4, 2.0, 1.0, 1.0),
@@ -50,6 +38,9 @@ fn measured_quality_does_not_regress() {
     ];
     for (f, ty, foot, slide, com) in cases {
         let r = report(f, ty);
+        // Met by construction: the solves keep the limits, the speed cap comes last.
+        assert_eq!(r.limit_violations, 0, "{f} type {ty}");
+        assert_eq!(r.speed_violations, 0, "{f} type {ty}");
         assert!(r.hand_error_mean_cm.unwrap() <= 2.0, "{f} type {ty}: {r}");
         assert!(r.foot_error_mean_cm.unwrap() <= foot, "{f} type {ty}: {r}");
         assert!(r.stance_slide_cm <= slide, "{f} type {ty}: {r}");

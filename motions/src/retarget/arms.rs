@@ -1,5 +1,5 @@
 //! Arm solving: damped least squares warm-started from the previous frame, with closed-form
-//! restarts where the warm start is stuck, all inside the motors' speed window.
+//! restarts where the warm start is stuck, all pulled towards the previous frame's pose.
 //!
 //! The Nao's arms are four hinges with one-sided elbows and a shoulder roll that stops just past
 //! the body's side, so a warm-started DLS often ends pressed against a stop centimetres from a hand
@@ -7,8 +7,9 @@
 //! every target reachable from some start). Where the warm start misses, the arm is re-seeded in
 //! closed form from the elbow and hand targets, and from elbows turned about the shoulder-hand axis
 //! (for a source elbow the Nao's yaw stops cannot copy while the hand alone is reachable); the
-//! candidate landing the hand nearest is kept. Every candidate is clamped into the window the
-//! speed limit allows from the previous frame, so no candidate is a jump the motors cannot make.
+//! candidate with the lowest cost (the hand's and elbow's misses and the price of leaving the
+//! previous pose, what the solves minimise) is kept, so the arm changes branch only where that
+//! reaches much better.
 
 use nalgebra::{Isometry3, Point3, Rotation3, Vector3};
 
@@ -85,7 +86,6 @@ impl ArmSolver {
         elbow: Point3<f64>,
         near: Option<(&[f64], f64)>,
     ) -> f64 {
-        let bounds = None;
         let id = Isometry3::identity();
         let tasks = [
             PointTask {
@@ -119,16 +119,7 @@ impl ArmSolver {
             e * e + ELBOW_WEIGHT * el * el + moved
         };
         let mut best = angles.to_vec();
-        ik.solve_near(
-            model,
-            &id,
-            &mut best,
-            &self.chain,
-            &tasks,
-            None,
-            bounds,
-            near,
-        );
+        ik.solve_near(model, &id, &mut best, &self.chain, &tasks, None, None, near);
         let mut best_err = err(&best);
         if best_err <= RETRY_ABOVE || !self.standard {
             angles.copy_from_slice(&best);
@@ -138,7 +129,7 @@ impl ArmSolver {
         let mut trial = angles.to_vec();
         for e in self.swivel_elbows(hand, elbow) {
             trial.copy_from_slice(angles);
-            self.seed(model, &mut trial, hand, e, bounds);
+            self.seed(model, &mut trial, hand, e);
             // Onto the branch of the swivelled elbow, then the same objective as the warm start.
             let towards = [
                 tasks[0],
@@ -155,7 +146,7 @@ impl ArmSolver {
                 &self.chain,
                 &towards,
                 None,
-                bounds,
+                None,
                 near,
             );
             ik.solve_near(
@@ -165,7 +156,7 @@ impl ArmSolver {
                 &self.chain,
                 &tasks,
                 None,
-                bounds,
+                None,
                 near,
             );
             let c = cost(&trial);
@@ -214,17 +205,10 @@ impl ArmSolver {
     /// shoulder, yaw along the upper arm and elbow z at the elbow), ignoring the small offsets the
     /// DLS refines. Where a hinge is undetermined (upper arm straight sideways, elbow straight) the
     /// current angle is kept, which keeps the seed continuous.
-    fn seed(
-        &self,
-        model: &NaoModel,
-        angles: &mut [f64],
-        hand: Point3<f64>,
-        elbow: Point3<f64>,
-        bounds: Option<&[(f64, f64)]>,
-    ) {
+    fn seed(&self, model: &NaoModel, angles: &mut [f64], hand: Point3<f64>, elbow: Point3<f64>) {
         let [j1, j2, j3, j4] = [self.chain[0], self.chain[1], self.chain[2], self.chain[3]];
         let clamp = |j: usize, v: f64| {
-            let (lo, hi) = window(&model.joints[j], bounds.and_then(|b| b.get(j)));
+            let (lo, hi) = window(&model.joints[j], None);
             v.clamp(lo, hi)
         };
         let Some(d) = (elbow - self.sites.root.rest).try_normalize(1e-9) else {

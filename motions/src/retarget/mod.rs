@@ -16,6 +16,7 @@
 
 mod arms;
 mod balance;
+mod draft;
 mod legs;
 pub mod map;
 mod solve;

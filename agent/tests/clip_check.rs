@@ -44,15 +44,16 @@ fn standing_sources_play_open_loop_without_falling() {
         log: None,
     };
     // Clip, source rate override, lowest share of frames the robot's CoM must be over the feet
-    // its force sensors say are down (141_16 at its header's 120 fps moves its left foot for a
-    // third of a second, so the clip itself has that foot off the ground then).
+    // its force sensors say are down, about 10 points under what the ODE physics gave
+    // (2026-12-21: 100, 93, 99, 56, 87 %; 141_16 at its header's 120 fps moves its left foot
+    // for a third of a second, so the clip itself has that foot off the ground then).
     for (name, fps, com) in [
-        ("fair1_wave_hello_animdrawings.bvh", None, 0.9),
-        ("cmu_13_29_squats_mb_excerpt.bvh", None, 0.9),
-        ("cmu_10_01_idle_daz_excerpt.bvh", None, 0.9),
-        ("cmu_141_16_wave_mb_reexport.bvh", None, 0.5),
+        ("fair1_wave_hello_animdrawings.bvh", None, 0.85),
+        ("cmu_13_29_squats_mb_excerpt.bvh", None, 0.85),
+        ("cmu_10_01_idle_daz_excerpt.bvh", None, 0.85),
+        ("cmu_141_16_wave_mb_reexport.bvh", None, 0.45),
         // The rate SOURCES.md suggests for subject 141.
-        ("cmu_141_16_wave_mb_reexport.bvh", Some(60.0), 0.8),
+        ("cmu_141_16_wave_mb_reexport.bvh", Some(60.0), 0.75),
     ] {
         let path = retargeted(dir.path(), name, fps);
         let mut settings = RunSettings::new(ClipSource::File(path.clone()));

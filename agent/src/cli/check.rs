@@ -10,7 +10,8 @@ use spark_agent::train::settings::ClipSource;
 
 use super::learn::WorldArgs;
 
-/// `clip check CLIP [--episodes N] [--out DIR] [--server HOST:PORT]`.
+/// `clip check CLIP [--episodes N] [--out DIR]` (with the global `--server HOST:PORT` or
+/// `--server-bin FILE`).
 #[derive(Debug, Args)]
 pub struct CheckArgs {
     /// A clip file, or a hand-made clip (wave, squat, walk-in-place, hands-opposite).
@@ -21,12 +22,10 @@ pub struct CheckArgs {
     /// Folder for the recorded episodes (default: none kept).
     #[arg(long)]
     out: Option<PathBuf>,
-    #[command(flatten)]
-    world: WorldArgs,
 }
 
 /// Runs `clip check`: prints the clip's figures beside the robot's and fails when it fell.
-pub fn check(a: CheckArgs) -> anyhow::Result<()> {
+pub fn check(a: CheckArgs, world: &WorldArgs) -> anyhow::Result<()> {
     let mut settings = RunSettings::new(ClipSource::parse(&a.clip));
     let clip = settings.clip.load(0).map_err(anyhow::Error::msg)?;
     settings.robot_type = clip.robot_type;
@@ -34,9 +33,7 @@ pub fn check(a: CheckArgs) -> anyhow::Result<()> {
     settings.max_steps = clip.frames.len().max(2);
     settings.random_start = false;
     let reference = Arc::new(settings.reference().map_err(anyhow::Error::msg)?);
-    let world = a
-        .world
-        .eval_world(a.out.as_ref().map(|d| d.join("server.log")))?;
+    let world = world.eval_world(a.out.as_ref().map(|d| d.join("server.log")))?;
     let report = check_clip(
         &clip,
         reference,

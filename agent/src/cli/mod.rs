@@ -103,6 +103,7 @@ impl Command {
 
     fn servers(&self) -> Servers {
         match self {
+            Command::Clip(motions::ClipCommand::Check(_)) => Servers::One,
             Command::Retarget(_) | Command::Clip(_) | Command::Plot(_) => Servers::None,
             Command::Bench(_) => Servers::Binary,
             Command::Eval(_) | Command::Play(_) | Command::Replay(_) => Servers::One,
@@ -143,6 +144,7 @@ impl Cli {
         let world = &self.world;
         match self.command {
             Command::Retarget(a) => motions::retarget(a),
+            Command::Clip(motions::ClipCommand::Check(a)) => check::check(a, world),
             Command::Clip(c) => motions::clip(c),
             Command::Train(a) => learn::train(a, world),
             Command::Eval(a) => learn::eval(a, world),

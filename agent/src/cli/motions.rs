@@ -242,7 +242,8 @@ pub fn clip(c: ClipCommand) -> anyhow::Result<()> {
             std::fs::write(&out, spark_motions::bvh::write(&b))
                 .with_context(|| out.display().to_string())?;
         }
-        ClipCommand::Check(a) => super::check::check(a)?,
+        // Needs the server flags: `cli::Cli::run` dispatches it.
+        ClipCommand::Check(_) => anyhow::bail!("clip check is run with the server flags"),
         ClipCommand::Make {
             kind,
             out,

@@ -9,14 +9,19 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use spark_motions::clip::{Clip, Frame, TorsoPose};
+use spark_motions::clip::{Clip, Contacts, Frame, TorsoPose};
 use tracing::{info, warn};
 
 /// Times an evaluation episode is tried before the evaluation fails.
 const EPISODE_ATTEMPTS: usize = 3;
 
+/// A foot whose force sensor (FRP) carries more than this (N, vertical) is in contact in the
+/// robot's recorded motion (the Nao weighs about 45 N; a foot just touching reads a few N).
+pub const CONTACT_FORCE_N: f64 = 2.0;
+
 use crate::a3c::ActorCritic;
 use crate::env::reference::{PoseFeatures, Reference};
+use crate::env::reset::ResetReport;
 use crate::env::{Env, EnvConfig, EnvError};
 use crate::episode::Recorder;
 use crate::servers::{ServerProcess, ServerSpec};
@@ -45,7 +50,8 @@ pub struct EpisodeResult {
     pub foot_lift: [f64; 2],
     /// Where the recording went.
     pub recording: Option<PathBuf>,
-    /// The robot's motion as a clip (measured angles and torso poses).
+    /// The robot's motion as a clip (measured angles, torso poses, and feet in contact by their
+    /// force sensors).
     pub motion: Clip,
 }
 
@@ -54,6 +60,9 @@ pub struct EpisodeResult {
 pub struct Report {
     /// Every episode.
     pub episodes: Vec<EpisodeResult>,
+    /// How the last episode was reset (what could not be, on a server without Spark-RS's
+    /// extensions).
+    pub reset: Option<ResetReport>,
 }
 
 impl Report {
@@ -108,6 +117,7 @@ pub fn evaluate(
 ) -> Result<Report, EnvError> {
     config.random_start = false;
     let mut results = Vec::with_capacity(episodes);
+    let mut reset = None;
     for k in 0..episodes {
         let mut attempt = 0;
         let (mut result, mut env, _server) = loop {
@@ -140,6 +150,7 @@ pub fn evaluate(
                 Err(e) => return Err(e),
             }
         };
+        reset = env.last_reset().cloned();
         if let (Some(dir), Some(rec)) = (record_dir, env.take_recorder()) {
             std::fs::create_dir_all(dir)
                 .map_err(|e| EnvError::World(format!("{}: {e}", dir.display())))?;
@@ -158,7 +169,10 @@ pub fn evaluate(
         );
         results.push(result);
     }
-    Ok(Report { episodes: results })
+    Ok(Report {
+        episodes: results,
+        reset,
+    })
 }
 
 /// One episode from frame 0.
@@ -197,7 +211,10 @@ pub fn run_episode(driver: &Driver<'_>, env: &mut Env) -> Result<EpisodeResult, 
             motion.frames.push(Frame {
                 angles_deg: s.angles.iter().map(|a| a.to_degrees()).collect(),
                 torso: Some(TorsoPose::from_iso(&s.torso)),
-                contacts: None,
+                contacts: Some(Contacts {
+                    left: s.foot_force[0] > CONTACT_FORCE_N,
+                    right: s.foot_force[1] > CONTACT_FORCE_N,
+                }),
                 effectors: None,
                 targets: None,
             });

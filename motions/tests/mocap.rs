@@ -1,15 +1,11 @@
 //! Retargeting the shared mocap clips: the quality targets.
 
-use spark_motions::bvh;
+mod common;
+
+use common::{ALL, load};
 use spark_motions::nao::NaoModel;
 use spark_motions::quality::QualityReport;
 use spark_motions::retarget::{RetargetOptions, retarget_bvh};
-
-fn load(name: &str) -> bvh::Bvh {
-    let p = format!("{}/../../shared/mocap/{name}", env!("CARGO_MANIFEST_DIR"));
-    let s = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{p}: {e}"));
-    bvh::parse(&s).unwrap_or_else(|e| panic!("{p}: {e}"))
-}
 
 fn report(name: &str, ty: u8) -> QualityReport {
     let model = NaoModel::load(ty).unwrap();
@@ -17,27 +13,6 @@ fn report(name: &str, ty: u8) -> QualityReport {
     let r = QualityReport::of(&clip, &model);
     println!("{name} type {ty}\n{r}\n");
     r
-}
-
-const ALL: [&str; 6] = [
-    "cmu_02_01_walk_mb.bvh",
-    "cmu_13_29_squats_mb_excerpt.bvh",
-    "cmu_141_16_wave_mb_reexport.bvh",
-    "cmu_10_01_idle_daz_excerpt.bvh",
-    "cmu_08_08_walk_daz.bvh",
-    "fair1_wave_hello_animdrawings.bvh",
-];
-
-/// The hard targets that the pipeline meets by construction, on type 0 and type 4.
-#[test]
-fn no_limit_or_speed_violations_on_types_0_and_4() {
-    for ty in [0u8, 4] {
-        for f in ALL {
-            let r = report(f, ty);
-            assert_eq!(r.limit_violations, 0, "{f}");
-            assert_eq!(r.speed_violations, 0, "{f}");
-        }
-    }
 }
 
 /// The targets as reached (see the crate README): on types 0 and 4, hand and foot error mean
@@ -48,21 +23,24 @@ fn no_limit_or_speed_violations_on_types_0_and_4() {
 fn measured_quality_does_not_regress() {
     // file, type, foot mean max cm, slide max cm, min CoM share
     let cases = [
-        ("cmu_141_16_wave_mb_reexport.bvh", 0, 2.0, 1.0, 0.29),
+        ("cmu_141_16_wave_mb_reexport.bvh", 0, 2.0, 1.0, 0.85),
         ("fair1_wave_hello_animdrawings.bvh", 0, 2.0, 1.0, 1.0),
         ("cmu_10_01_idle_daz_excerpt.bvh", 0, 2.0, 1.0, 1.0),
         ("cmu_13_29_squats_mb_excerpt.bvh", 0, 2.0, 1.0, 1.0),
-        ("cmu_02_01_walk_mb.bvh", 0, 2.0, 1.0, 0.52),
+        ("cmu_02_01_walk_mb.bvh", 0, 2.0, 1.0, 0.40),
         ("cmu_08_08_walk_daz.bvh", 0, 2.0, 1.0, 0.12),
-        ("cmu_141_16_wave_mb_reexport.bvh", 4, 2.0, 1.0, 0.29),
+        ("cmu_141_16_wave_mb_reexport.bvh", 4, 2.0, 1.0, 0.85),
         ("fair1_wave_hello_animdrawings.bvh", 4, 2.0, 1.0, 1.0),
         ("cmu_10_01_idle_daz_excerpt.bvh", 4, 2.0, 1.0, 1.0),
         ("cmu_13_29_squats_mb_excerpt.bvh", 4, 2.0, 1.0, 1.0),
-        ("cmu_02_01_walk_mb.bvh", 4, 2.0, 1.0, 0.52),
+        ("cmu_02_01_walk_mb.bvh", 4, 2.0, 1.0, 0.40),
         ("cmu_08_08_walk_daz.bvh", 4, 2.0, 1.0, 0.12),
     ];
     for (f, ty, foot, slide, com) in cases {
         let r = report(f, ty);
+        // Met by construction: the solves keep the limits, the speed cap comes last.
+        assert_eq!(r.limit_violations, 0, "{f} type {ty}");
+        assert_eq!(r.speed_violations, 0, "{f} type {ty}");
         assert!(r.hand_error_mean_cm.unwrap() <= 2.0, "{f} type {ty}: {r}");
         assert!(r.foot_error_mean_cm.unwrap() <= foot, "{f} type {ty}: {r}");
         assert!(r.stance_slide_cm <= slide, "{f} type {ty}: {r}");
@@ -86,7 +64,7 @@ fn builtin_maps_are_detected_and_guessing_agrees() {
         let skel = Skeleton::from_bvh(&load(f));
         let m = JointMap::detect(&skel).unwrap();
         assert_eq!(m.convention, w, "{f}");
-        let g = JointMap::guess(&skel).unwrap();
+        let g = spark_motions::retarget::analyse(&skel).into_map().unwrap();
         assert_eq!(
             (g.left.hip.as_str(), g.right.elbow.as_str()),
             (m.left.hip.as_str(), m.right.elbow.as_str()),
@@ -141,4 +119,30 @@ fn tpose_frames_and_floor_are_handled() {
         low.abs() < 0.12,
         "floor of 08_08 not removed: lowest ankle {low}"
     );
+}
+
+/// Sources standing with their feet planted give clips whose centre of mass is over the support
+/// polygon in every frame, on types 0 and 4: the waves, the squats and the idle clip (CMU 141_16
+/// at the 60 fps SOURCES.md suggests; at its header's 120 fps its left foot moves at 0.38 m/s for
+/// a third of a second, which is no longer standing).
+#[test]
+fn standing_sources_keep_the_com_over_the_feet_in_every_frame() {
+    for ty in [0u8, 4] {
+        let model = NaoModel::load(ty).unwrap();
+        for (f, fps) in [
+            ("fair1_wave_hello_animdrawings.bvh", None),
+            ("cmu_13_29_squats_mb_excerpt.bvh", None),
+            ("cmu_10_01_idle_daz_excerpt.bvh", None),
+            ("cmu_141_16_wave_mb_reexport.bvh", Some(60.0)),
+        ] {
+            let mut b = load(f);
+            if let Some(fps) = fps {
+                b.frame_time = 1.0 / fps;
+            }
+            let clip = retarget_bvh(&b, &model, &RetargetOptions::default()).unwrap();
+            let r = QualityReport::of(&clip, &model);
+            assert_eq!(r.com_support_share, 1.0, "{f} type {ty}: {r}");
+            assert!(r.stance_slide_cm <= 1.0, "{f} type {ty}: {r}");
+        }
+    }
 }

@@ -4,6 +4,7 @@
 //! may stand before or after the subcommand; a server flag with a subcommand that starts no
 //! server (or more than one `--server` where one is used) is an error, not ignored.
 
+mod check;
 pub mod learn;
 pub mod motions;
 
@@ -53,7 +54,7 @@ impl LogArgs {
 enum Command {
     /// Retarget a BVH motion capture file onto the Nao.
     Retarget(motions::RetargetArgs),
-    /// Inspect, render, export and make clips.
+    /// Inspect, render, export, make and check clips.
     #[command(subcommand)]
     Clip(motions::ClipCommand),
     /// Train a policy to imitate a clip (A3C, one server per worker).
@@ -102,6 +103,7 @@ impl Command {
 
     fn servers(&self) -> Servers {
         match self {
+            Command::Clip(motions::ClipCommand::Check(_)) => Servers::One,
             Command::Retarget(_) | Command::Clip(_) | Command::Plot(_) => Servers::None,
             Command::Bench(_) => Servers::Binary,
             Command::Eval(_) | Command::Play(_) | Command::Replay(_) => Servers::One,
@@ -142,6 +144,7 @@ impl Cli {
         let world = &self.world;
         match self.command {
             Command::Retarget(a) => motions::retarget(a),
+            Command::Clip(motions::ClipCommand::Check(a)) => check::check(a, world),
             Command::Clip(c) => motions::clip(c),
             Command::Train(a) => learn::train(a, world),
             Command::Eval(a) => learn::eval(a, world),

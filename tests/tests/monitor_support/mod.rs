@@ -23,6 +23,9 @@ pub struct Bot {
     pub seen: Arc<AtomicU64>,
     /// Last ground-truth torso position.
     pub last: Arc<Mutex<Option<[f64; 3]>>>,
+    /// The bot withholds its `(syn)` once it has seen this many perceptions, so a sync-mode
+    /// server stops there until it is raised.
+    hold: Arc<AtomicU64>,
     stop: Arc<AtomicBool>,
     handle: Option<thread::JoinHandle<()>>,
 }
@@ -35,14 +38,23 @@ impl Bot {
         let seen = Arc::new(AtomicU64::new(0));
         let last = Arc::new(Mutex::new(None));
         let stop = Arc::new(AtomicBool::new(false));
-        let (n, l, s) = (Arc::clone(&seen), Arc::clone(&last), Arc::clone(&stop));
+        let hold = Arc::new(AtomicU64::new(u64::MAX));
+        let (n, l, s, h) = (
+            Arc::clone(&seen),
+            Arc::clone(&last),
+            Arc::clone(&stop),
+            Arc::clone(&hold),
+        );
         let handle = thread::spawn(move || {
             while !s.load(Ordering::Relaxed) {
                 let Ok(raw) = a.recv_raw() else { return };
                 if let Ok(p) = spark_protocol::agent::Perception::parse(&raw) {
                     *l.lock().unwrap() = mypos(&p);
                 }
-                n.fetch_add(1, Ordering::Relaxed);
+                let now = n.fetch_add(1, Ordering::Relaxed) + 1;
+                while now >= h.load(Ordering::Relaxed) && !s.load(Ordering::Relaxed) {
+                    thread::sleep(Duration::from_millis(1));
+                }
                 if a.try_send(b"(syn)").is_err() {
                     return;
                 }
@@ -51,6 +63,7 @@ impl Bot {
         Bot {
             seen,
             last,
+            hold,
             stop,
             handle: Some(handle),
         }
@@ -66,6 +79,14 @@ impl Bot {
         while self.count() < n {
             thread::sleep(Duration::from_millis(5));
         }
+    }
+
+    /// Lets a sync-mode game run to exactly `n` perceptions of this bot and holds it there
+    /// (the bot withholds its `(syn)`) until the next `run_to`. Polling alone overshoots: a
+    /// fast server runs dozens of cycles while the test thread sleeps.
+    pub fn run_to(&self, n: u64) {
+        self.hold.store(n, Ordering::Relaxed);
+        self.wait_for(n);
     }
 
     /// Last ground truth.
@@ -124,12 +145,12 @@ pub fn record_game_after(
     let mut at = left.count();
     for (x, y) in left_moves {
         at += 50;
-        left.wait_for(at);
+        left.run_to(at);
         trainer.send(&format!(
             "(agent (team Left) (unum 1) (move {x} {y} 0.4 -90))"
         ));
     }
-    left.wait_for(cycles);
+    left.run_to(cycles);
     let truth = [left.position(), right.position()];
     trainer.send("(killsim)");
     assert!(

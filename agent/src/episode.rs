@@ -263,7 +263,6 @@ pub fn replay(
             Event::Connected { first: expected } => check(0, expected, &first),
             Event::Trainer { message } => {
                 trainer.send_raw(message.as_bytes())?;
-                std::thread::sleep(Duration::from_millis(1));
                 None
             }
             Event::Step {

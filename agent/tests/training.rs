@@ -10,6 +10,7 @@ use spark_agent::a3c::{Global, ModelShape, read_checkpoint};
 use spark_agent::env::Env;
 use spark_agent::evaluate::{Driver, EvalWorld, evaluate};
 use spark_agent::servers::ServerSpec;
+use spark_agent::train::determinism::{DeterminismCheck, check_determinism};
 use spark_agent::train::settings::ClipSource;
 use spark_agent::train::{Budget, RunSettings, TrainOptions, train};
 
@@ -185,30 +186,23 @@ fn a_killed_server_is_restarted_and_training_resumes_from_its_checkpoint() {
     assert_eq!(resumed.optimizer_steps(), second.counters.updates as i64);
 }
 
+/// Two trainings compete for the cores (each a worker and a server) while the seed is
+/// trained three times: the episode resets are acknowledged before the agent's `(syn)`, so
+/// every cycle, and so every weight, is the same each time.
 #[test]
-fn one_worker_with_a_seed_is_deterministic() {
-    tch::set_num_threads(1);
-    let run = |dir: &Path| {
-        let mut s = settings(5);
-        s.workers = 1;
-        train(
-            &s,
-            &options(dir, 3_000, false),
-            Arc::new(AtomicBool::new(false)),
-        )
-        .unwrap();
-        let g = Global::load(&dir.join("checkpoint")).unwrap();
-        let mut vars: Vec<(String, tch::Tensor)> = g.model().vs.variables().into_iter().collect();
-        vars.sort_by(|a, b| a.0.cmp(&b.0));
-        (g.counters, vars)
+fn one_worker_with_a_seed_is_deterministic_on_a_busy_machine() {
+    let dir = tempfile::tempdir().unwrap();
+    let check = DeterminismCheck {
+        settings: settings(5),
+        steps: 3_000,
+        runs: 2,
+        load: 2,
+        server_binary: spark_e2e::server_binary(),
+        dir: dir.path().to_path_buf(),
     };
-    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
-    let (ca, va) = run(a.path());
-    let (cb, vb) = run(b.path());
-    assert_eq!(ca, cb);
-    assert!(ca.updates > 0);
-    for ((na, ta), (nb, tb)) in va.iter().zip(&vb) {
-        assert_eq!(na, nb);
-        assert!(ta.equal(tb), "{na} differs between two runs of seed 5");
-    }
+    let report = check_determinism(&check, |_, _| {}).unwrap();
+    assert_eq!(report.differences, Vec::new(), "{report:?}");
+    assert_eq!(report.identical, 2);
+    assert!(report.updates > 0, "{report:?}");
+    assert!(report.load_steps > 0, "the load trained meanwhile");
 }

@@ -159,6 +159,20 @@ impl Global {
     pub fn optimizer_steps(&self) -> i64 {
         self.optimizer.steps()
     }
+
+    /// The first variable (by name) whose weights differ bit for bit from `other`'s, or whose
+    /// name only one of the two has; `None` when both models are identical.
+    pub fn first_difference(&self, other: &Global) -> Option<String> {
+        let mut mine: Vec<(String, Tensor)> = self.model.vs.variables().into_iter().collect();
+        let theirs = other.model.vs.variables();
+        mine.sort_by(|a, b| a.0.cmp(&b.0));
+        if mine.len() != theirs.len() {
+            return Some(format!("{} variables against {}", mine.len(), theirs.len()));
+        }
+        mine.into_iter()
+            .find(|(name, t)| !theirs.get(name).is_some_and(|u| t.equal(u)))
+            .map(|(name, _)| name)
+    }
 }
 
 /// The weights in a checkpoint folder.

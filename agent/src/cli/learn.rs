@@ -108,7 +108,7 @@ impl WorldArgs {
 }
 
 impl WorldArgs {
-    fn binary(&self) -> anyhow::Result<PathBuf> {
+    pub(crate) fn binary(&self) -> anyhow::Result<PathBuf> {
         match &self.server_bin {
             Some(b) => Ok(b.clone()),
             None => find_server_binary().context(
@@ -190,17 +190,6 @@ pub struct ReplayArgs {
     /// Extra flags for the server started for the replay (e.g. `--simspark-lag`).
     #[arg(long = "server-flag", allow_hyphen_values = true)]
     server_flags: Vec<String>,
-}
-
-/// `bench [--clip CLIP] [--seconds S]`.
-#[derive(Debug, Args)]
-pub struct BenchArgs {
-    /// Clip.
-    #[arg(long, default_value = "wave")]
-    clip: String,
-    /// Seconds of training per worker count.
-    #[arg(long, default_value_t = 20.0)]
-    seconds: f64,
 }
 
 /// `demo [--minutes M] [--out DIR]`: the main job.
@@ -452,42 +441,6 @@ pub fn replay(a: ReplayArgs, world: &WorldArgs) -> anyhow::Result<()> {
             bail!("replay does not match the recording")
         }
     }
-}
-
-/// `bench`.
-pub fn bench(a: BenchArgs, world: &WorldArgs) -> anyhow::Result<()> {
-    let binary = world.binary()?;
-    let dir = std::env::temp_dir().join(format!("spark-agent-bench-{}", std::process::id()));
-    println!(
-        "environment steps per second, training the {} clip for {:.0} s each",
-        a.clip, a.seconds
-    );
-    for workers in [1usize, 2] {
-        let mut settings = RunSettings::new(ClipSource::parse(&a.clip));
-        settings.workers = workers;
-        let options = TrainOptions {
-            out: dir.join(format!("w{workers}")),
-            resume: false,
-            budget: Budget {
-                minutes: Some(a.seconds / 60.0),
-                steps: None,
-            },
-            servers: Vec::new(),
-            server_binary: Some(binary.clone()),
-            checkpoint_every: u64::MAX,
-            progress: false,
-        };
-        let s = run_train(&settings, &options, Arc::new(AtomicBool::new(false)))?;
-        println!(
-            "{workers} worker(s): {:.0} steps/s ({} steps, {} updates); per step and worker: {}",
-            s.counters.steps as f64 / s.seconds,
-            s.counters.steps,
-            s.counters.updates,
-            s.timing.describe()
-        );
-    }
-    let _ = std::fs::remove_dir_all(&dir);
-    Ok(())
 }
 
 /// `demo`.

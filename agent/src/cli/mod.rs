@@ -4,6 +4,7 @@
 //! may stand before or after the subcommand; a server flag with a subcommand that starts no
 //! server (or more than one `--server` where one is used) is an error, not ignored.
 
+mod bench;
 mod check;
 pub mod learn;
 pub mod motions;
@@ -65,8 +66,9 @@ enum Command {
     Play(learn::PlayArgs),
     /// Send a recorded episode's messages again and compare every perception.
     Replay(learn::ReplayArgs),
-    /// Environment steps per second with 1 and 2 workers, and where the time goes.
-    Bench(learn::BenchArgs),
+    /// Environment steps per second with 1 and 2 workers, and where the time goes; or, with
+    /// `--determinism N`, whether a seeded run gives the same weights N times under load.
+    Bench(bench::BenchArgs),
     /// The main job: train on the hand-made wave, evaluate, draw the learning curve.
     Demo(learn::DemoArgs),
     /// Draw a run's learning curve again from its progress.csv.
@@ -150,7 +152,7 @@ impl Cli {
             Command::Eval(a) => learn::eval(a, world),
             Command::Play(a) => learn::play(a, world),
             Command::Replay(a) => learn::replay(a, world),
-            Command::Bench(a) => learn::bench(a, world),
+            Command::Bench(a) => bench::bench(a, world),
             Command::Demo(a) => learn::demo(a, world),
             Command::Plot(a) => learn::plot(a),
         }

@@ -90,6 +90,36 @@ impl Wire {
         }
     }
 
+    /// Receives the next message if one arrives within `limit` (shorter than the deadline);
+    /// `None` when none did.
+    pub fn recv_within(&mut self, limit: Duration) -> Result<Option<Bytes>, ClientError> {
+        let normal = self.stream.read_timeout().map_err(ClientError::Io)?;
+        let until = std::time::Instant::now() + limit;
+        let result = loop {
+            match self.codec.decode(&mut self.inbox) {
+                Ok(Some(frame)) => break Ok(Some(frame)),
+                Ok(None) => {}
+                Err(e) => break Err(ClientError::Frame(e)),
+            }
+            let left = until.saturating_duration_since(std::time::Instant::now());
+            if left.is_zero() {
+                break Ok(None);
+            }
+            if let Err(e) = self.stream.set_read_timeout(Some(left)) {
+                break Err(ClientError::Io(e));
+            }
+            match self.fill() {
+                Ok(()) => {}
+                Err(ClientError::Timeout) => break Ok(None),
+                Err(e) => break Err(e),
+            }
+        };
+        self.stream
+            .set_read_timeout(normal)
+            .map_err(ClientError::Io)?;
+        result
+    }
+
     /// Reads what the socket has into the buffer (blocking up to the deadline).
     fn fill(&mut self) -> Result<(), ClientError> {
         let start = self.inbox.len();

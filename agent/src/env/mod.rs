@@ -60,8 +60,8 @@ pub enum EnvError {
     /// The connection failed (the episode is lost; [`Env::reset`] reconnects).
     #[error(transparent)]
     Client(#[from] ClientError),
-    /// The server never showed the reset pose.
-    #[error("the server did not apply the reset pose after {0} attempts")]
+    /// The server never showed the reset pose (the number is the cycles waited).
+    #[error("the server did not show the reset pose within {0} cycles")]
     ResetNotApplied(usize),
     /// The world could not be started, or a recording not written.
     #[error("{0}")]

@@ -3,9 +3,10 @@
 //!
 //! * **Extensions** (`spark-server`): `(agent ... (move X Y Z YAW))` then `(setJoints ...
 //!   (standing 1) (torso W X Y Z))` set the frame's joint angles and torso orientation with zero
-//!   velocities; the reset is confirmed by the perception (every joint within
-//!   [`RESET_TOLERANCE_DEG`] of the frame) and sent again if it did not show within
-//!   [`RESET_WAIT_CYCLES`] cycles.
+//!   velocities. They are acknowledged before the agent's `(syn)` ([`TrainerLink::send`]), so
+//!   they run in a defined cycle; the reset is confirmed by the perception (every joint within
+//!   [`RESET_TOLERANCE_DEG`] of the frame) within [`RESET_WAIT_CYCLES`] cycles, or the
+//!   episode fails with [`EnvError::ResetNotApplied`].
 //! * **SimSpark's commands** (rcssserver3d and other servers that ignore `setJoints` and send no
 //!   ground truth): `move` puts the torso upright at the spot with zero velocities; the robot's
 //!   own motors then drive the joints to the frame (proportional control at the motors' top
@@ -20,7 +21,6 @@
 //! extensions.
 
 use std::sync::Arc;
-use std::time::Duration;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use spark_protocol::trainer::Team;
@@ -32,10 +32,8 @@ use crate::client::TrainerLink;
 
 /// A reset is verified by the joint angles reaching the pose asked for within this (degrees).
 pub const RESET_TOLERANCE_DEG: f64 = 1.5;
-/// Cycles to wait for a reset to show before sending it again.
+/// Cycles a reset gets to show in the perceptions (exact timing shows it in the first).
 pub const RESET_WAIT_CYCLES: usize = 4;
-/// Times a reset is sent before the environment gives up.
-pub const RESET_ATTEMPTS: usize = 3;
 /// Without extensions: longest time the motors get to reach the frame's joints (cycles, 3 s).
 pub const MOTOR_CYCLES: usize = 150;
 /// Without extensions: cycles between two `move`s while the joints travel.
@@ -117,7 +115,7 @@ impl Env {
                     );
                     self.extensions = Some(false);
                 }
-                (None, _) => return Err(EnvError::ResetNotApplied(RESET_ATTEMPTS)),
+                (None, _) => return Err(EnvError::ResetNotApplied(RESET_WAIT_CYCLES)),
             }
         }
         self.reset_with_motors()
@@ -146,18 +144,16 @@ impl Env {
         );
         let hold = vec![0.0; self.joints.len()];
         let mut saw_truth = false;
-        for _attempt in 0..RESET_ATTEMPTS {
-            self.send_trainer(&pose)?;
-            // The trainer commands travel on another socket: give the server a moment to
-            // take them in before the `(syn)` that ends the cycle they should run in.
-            std::thread::sleep(Duration::from_millis(1));
-            for _ in 0..RESET_WAIT_CYCLES {
-                let (p, _) = self.exchange(&hold)?;
-                let s = Sensed::read(&p, &self.joints, None, Some(&start))?;
-                saw_truth |= s.truth;
-                if max_error_deg(&s.angles, &frame.angles) < RESET_TOLERANCE_DEG {
-                    return Ok((Some(s), saw_truth));
-                }
+        // Acknowledged (Spark-RS), the commands run in the cycle the next `(syn)` ends: the
+        // next perception shows them with exact timing, the one after with SimSpark's. No
+        // sleep and no second try, so a seeded run resets in the same cycle every time.
+        self.send_trainer(&pose)?;
+        for _ in 0..RESET_WAIT_CYCLES {
+            let (p, _) = self.exchange(&hold)?;
+            let s = Sensed::read(&p, &self.joints, None, Some(&start))?;
+            saw_truth |= s.truth;
+            if max_error_deg(&s.angles, &frame.angles) < RESET_TOLERANCE_DEG {
+                return Ok((Some(s), saw_truth));
             }
         }
         Ok((None, saw_truth))
@@ -181,7 +177,6 @@ impl Env {
         for k in 0..MOTOR_CYCLES {
             if k % REMOVE_EVERY == 0 {
                 self.send_trainer(std::slice::from_ref(&place))?;
-                std::thread::sleep(Duration::from_millis(1));
             }
             let v: Vec<f64> = match &q {
                 Some(q) => q
@@ -201,7 +196,6 @@ impl Env {
             }
         }
         self.send_trainer(std::slice::from_ref(&place))?;
-        std::thread::sleep(Duration::from_millis(1));
         let hold = vec![0.0; self.joints.len()];
         let mut last = None;
         for _ in 0..SETTLE_CYCLES {

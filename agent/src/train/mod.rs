@@ -11,6 +11,7 @@
 //! | `learning_curve.png` | the curve drawn from `progress.csv` |
 //! | `servers/worker-N.log` | the logs of the servers the workers started |
 
+pub mod determinism;
 pub mod plot;
 pub mod settings;
 pub mod stats;

@@ -339,7 +339,7 @@ impl Worker {
         let server_suspect = matches!(
             e,
             EnvError::Client(ClientError::Timeout | ClientError::Closed | ClientError::Io(_))
-                | EnvError::ResetNotApplied(_)
+                | EnvError::ResetNotApplied { .. }
         );
         self.env.disconnect();
         let dead = self.server.as_mut().is_some_and(|s| !s.alive());

@@ -15,13 +15,13 @@ use super::learn::WorldArgs;
 #[derive(Debug, Args)]
 pub struct CheckArgs {
     /// A clip file, or a hand-made clip (wave, squat, walk-in-place, hands-opposite).
-    clip: String,
+    pub(crate) clip: String,
     /// Times the clip is played (each on a fresh server when the check starts its own).
     #[arg(long, default_value_t = 1)]
-    episodes: usize,
+    pub(crate) episodes: usize,
     /// Folder for the recorded episodes (default: none kept).
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
 }
 
 /// Runs `clip check`: prints the clip's figures beside the robot's and fails when it fell.

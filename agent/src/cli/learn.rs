@@ -22,37 +22,37 @@ use spark_motions::render::contact_sheet;
 pub struct RunArgs {
     /// Clip: a clip file, or a hand-made clip (wave, squat, walk-in-place, hands-opposite).
     #[arg(long)]
-    clip: String,
+    pub(crate) clip: String,
     /// Workers (default: the number of cores).
     #[arg(long)]
-    workers: Option<usize>,
+    pub(crate) workers: Option<usize>,
     /// Seed of weights, start frames and exploration.
     #[arg(long, default_value_t = 0)]
-    seed: u64,
+    pub(crate) seed: u64,
     /// Reward file (TOML; default: the built-in config/rewards.toml).
     #[arg(long)]
-    rewards: Option<PathBuf>,
+    pub(crate) rewards: Option<PathBuf>,
     /// Longest episode in steps of 0.02 s.
     #[arg(long, default_value_t = 250)]
-    max_steps: usize,
+    pub(crate) max_steps: usize,
     /// Start every episode at frame 0 instead of a random frame.
     #[arg(long)]
-    no_random_start: bool,
+    pub(crate) no_random_start: bool,
     /// How actions drive the joints.
     #[arg(long, value_enum, default_value_t = ActionMode::Residual)]
-    mode: ActionMode,
+    pub(crate) mode: ActionMode,
     /// Proportional gain of the baseline controller, 1/s.
     #[arg(long, default_value_t = 10.0)]
-    kp: f64,
+    pub(crate) kp: f64,
     /// Largest learned correction, rad/s (residual mode).
     #[arg(long, default_value_t = 1.0)]
-    residual_scale: f64,
+    pub(crate) residual_scale: f64,
     /// Learn every joint, not only those the clip moves.
     #[arg(long)]
-    all_joints: bool,
+    pub(crate) all_joints: bool,
     /// Adam learning rate.
     #[arg(long)]
-    learning_rate: Option<f64>,
+    pub(crate) learning_rate: Option<f64>,
 }
 
 impl RunArgs {
@@ -134,22 +134,22 @@ impl WorldArgs {
 #[derive(Debug, Args)]
 pub struct TrainArgs {
     #[command(flatten)]
-    run: RunArgs,
+    pub(crate) run: RunArgs,
     /// Stop after this many minutes.
     #[arg(long)]
-    minutes: Option<f64>,
+    pub(crate) minutes: Option<f64>,
     /// Stop at this many environment steps (over the whole run).
     #[arg(long)]
-    steps: Option<u64>,
+    pub(crate) steps: Option<u64>,
     /// Run folder (default runs/<clip name>).
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
     /// Continue the run in --out from its last checkpoint, with its settings.
     #[arg(long)]
-    resume: bool,
+    pub(crate) resume: bool,
     /// Checkpoint every this many updates.
     #[arg(long, default_value_t = 200)]
-    checkpoint_every: u64,
+    pub(crate) checkpoint_every: u64,
 }
 
 /// `eval --policy RUN [--clip CLIP] [--episodes K]`.
@@ -157,16 +157,16 @@ pub struct TrainArgs {
 pub struct EvalArgs {
     /// Run folder of a training run.
     #[arg(long)]
-    policy: PathBuf,
+    pub(crate) policy: PathBuf,
     /// Clip to evaluate on (default: the run's).
     #[arg(long)]
-    clip: Option<String>,
+    pub(crate) clip: Option<String>,
     /// Episodes.
     #[arg(long, default_value_t = 5)]
-    episodes: usize,
+    pub(crate) episodes: usize,
     /// Folder for the recorded episodes and pictures (default RUN/eval).
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
 }
 
 /// `play --clip CLIP`: the open-loop baseline.
@@ -190,20 +190,6 @@ pub struct ReplayArgs {
     /// Extra flags for the server started for the replay (e.g. `--simspark-lag`).
     #[arg(long = "server-flag", allow_hyphen_values = true)]
     server_flags: Vec<String>,
-}
-
-/// `demo [--minutes M] [--out DIR]`: the main job.
-#[derive(Debug, Args)]
-pub struct DemoArgs {
-    /// Clip.
-    #[arg(long, default_value = "wave")]
-    clip: String,
-    /// Minutes of training.
-    #[arg(long, default_value_t = 10.0)]
-    minutes: f64,
-    /// Run folder.
-    #[arg(long, default_value = "runs/demo")]
-    out: PathBuf,
 }
 
 /// `plot RUN`.
@@ -441,46 +427,4 @@ pub fn replay(a: ReplayArgs, world: &WorldArgs) -> anyhow::Result<()> {
             bail!("replay does not match the recording")
         }
     }
-}
-
-/// `demo`.
-pub fn demo(a: DemoArgs, world: &WorldArgs) -> anyhow::Result<()> {
-    let run = RunArgs {
-        clip: a.clip.clone(),
-        workers: None,
-        seed: 0,
-        rewards: None,
-        max_steps: 250,
-        no_random_start: false,
-        mode: ActionMode::Residual,
-        kp: 10.0,
-        residual_scale: 1.0,
-        all_joints: false,
-        learning_rate: None,
-    };
-    train(
-        TrainArgs {
-            run,
-            minutes: Some(a.minutes),
-            steps: None,
-            out: Some(a.out.clone()),
-            resume: false,
-            checkpoint_every: 200,
-        },
-        world,
-    )?;
-    eval(
-        EvalArgs {
-            policy: a.out.clone(),
-            clip: None,
-            episodes: 5,
-            out: None,
-        },
-        world,
-    )?;
-    println!(
-        "learning curve: {}",
-        a.out.join("learning_curve.png").display()
-    );
-    Ok(())
 }

@@ -6,6 +6,7 @@
 
 mod bench;
 mod check;
+mod demo;
 pub mod learn;
 pub mod motions;
 
@@ -69,8 +70,8 @@ enum Command {
     /// Environment steps per second with 1 and 2 workers, and where the time goes; or, with
     /// `--determinism N`, whether a seeded run gives the same weights N times under load.
     Bench(bench::BenchArgs),
-    /// The main job: train on the hand-made wave, evaluate, draw the learning curve.
-    Demo(learn::DemoArgs),
+    /// The main job: retarget a mocap wave, check it, learn it, evaluate, draw (or a given clip).
+    Demo(demo::DemoArgs),
     /// Draw a run's learning curve again from its progress.csv.
     Plot(learn::PlotArgs),
 }
@@ -153,7 +154,7 @@ impl Cli {
             Command::Play(a) => learn::play(a, world),
             Command::Replay(a) => learn::replay(a, world),
             Command::Bench(a) => bench::bench(a, world),
-            Command::Demo(a) => learn::demo(a, world),
+            Command::Demo(a) => demo::demo(a, world),
             Command::Plot(a) => learn::plot(a),
         }
     }

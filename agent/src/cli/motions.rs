@@ -17,28 +17,28 @@ use spark_motions::skeleton::Skeleton;
 #[derive(Debug, Args)]
 pub struct RetargetArgs {
     /// Source BVH file.
-    input: PathBuf,
+    pub(crate) input: PathBuf,
     /// Clip to write.
     #[arg(long, required_unless_present = "write_map")]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
     /// Robot type 0-4.
     #[arg(long = "type", default_value_t = 0)]
-    robot_type: u8,
+    pub(crate) robot_type: u8,
     /// Joint map TOML (default: found from the skeleton's structure).
     #[arg(long)]
-    map: Option<PathBuf>,
+    pub(crate) map: Option<PathBuf>,
     /// Write the joint map found from the skeleton's structure as a TOML template (roles not found
     /// left empty, the chains found as comments), to edit and pass with --map; with --out, the
     /// clip is retargeted too.
     #[arg(long)]
-    write_map: Option<PathBuf>,
+    pub(crate) write_map: Option<PathBuf>,
     /// Also write a contact sheet PNG (source and Nao).
     #[arg(long)]
-    sheet: Option<PathBuf>,
+    pub(crate) sheet: Option<PathBuf>,
     /// Source frame rate, overriding the file's `Frame Time` (CMU subjects 141 and 143 look right
     /// at 60 fps although their headers say 120; see the shared clips' SOURCES.md).
     #[arg(long)]
-    fps: Option<f64>,
+    pub(crate) fps: Option<f64>,
 }
 
 /// Applies a `--fps` override; a rate that is not a positive finite number is an error.

@@ -60,9 +60,20 @@ pub enum EnvError {
     /// The connection failed (the episode is lost; [`Env::reset`] reconnects).
     #[error(transparent)]
     Client(#[from] ClientError),
-    /// The server never showed the reset pose (the number is the cycles waited).
-    #[error("the server did not show the reset pose within {0} cycles")]
-    ResetNotApplied(usize),
+    /// The server never showed the reset pose.
+    #[error(
+        "the server did not show the reset pose of frame {start} within {cycles} cycles (closest: {joint} {error_deg:.2}° off)"
+    )]
+    ResetNotApplied {
+        /// Cycles waited.
+        cycles: usize,
+        /// The start frame.
+        start: usize,
+        /// The joint farthest from the pose when it came closest.
+        joint: String,
+        /// Its error then, degrees.
+        error_deg: f64,
+    },
     /// The world could not be started, or a recording not written.
     #[error("{0}")]
     World(String),
@@ -117,6 +128,8 @@ pub struct Env {
     connected_once: bool,
     /// Whether the server has Spark-RS's training extensions (unknown before the first reset).
     extensions: Option<bool>,
+    /// The joint and error (degrees) by which the last reset missed its pose.
+    reset_miss: Option<(String, f64)>,
     /// How the last episode was reset.
     last_reset: Option<ResetReport>,
 }
@@ -150,6 +163,7 @@ impl Env {
             recorder: None,
             reconnects: 0,
             connected_once: false,
+            reset_miss: None,
             extensions: None,
             last_reset: None,
         }

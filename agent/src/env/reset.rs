@@ -31,7 +31,13 @@ use super::{Env, EnvError};
 use crate::client::TrainerLink;
 
 /// A reset is verified by the joint angles reaching the pose asked for within this (degrees).
-pub const RESET_TOLERANCE_DEG: f64 = 1.5;
+/// The perception that shows the pose comes after one physics step from it, and a loaded
+/// joint sags in that step: at the 13_29 squats' deeper frames the ankles are 1.7-3.2° off
+/// then, every time for the same frame. A reset that did not land leaves the joints where the
+/// last episode ended, mostly far further off.
+pub const RESET_TOLERANCE_DEG: f64 = 5.0;
+/// Without extensions: the motors have brought the joints to the frame within this (degrees).
+pub const MOTOR_TOLERANCE_DEG: f64 = 1.5;
 /// Cycles a reset gets to show in the perceptions (exact timing shows it in the first).
 pub const RESET_WAIT_CYCLES: usize = 4;
 /// Without extensions: longest time the motors get to reach the frame's joints (cycles, 3 s).
@@ -115,7 +121,15 @@ impl Env {
                     );
                     self.extensions = Some(false);
                 }
-                (None, _) => return Err(EnvError::ResetNotApplied(RESET_WAIT_CYCLES)),
+                (None, _) => {
+                    let (joint, error_deg) = self.reset_miss.take().unwrap_or_default();
+                    return Err(EnvError::ResetNotApplied {
+                        cycles: RESET_WAIT_CYCLES,
+                        start: self.start,
+                        joint,
+                        error_deg,
+                    });
+                }
             }
         }
         self.reset_with_motors()
@@ -148,14 +162,20 @@ impl Env {
         // next perception shows them with exact timing, the one after with SimSpark's. No
         // sleep and no second try, so a seeded run resets in the same cycle every time.
         self.send_trainer(&pose)?;
+        let mut closest = (f64::INFINITY, 0);
         for _ in 0..RESET_WAIT_CYCLES {
             let (p, _) = self.exchange(&hold)?;
             let s = Sensed::read(&p, &self.joints, None, Some(&start))?;
             saw_truth |= s.truth;
-            if max_error_deg(&s.angles, &frame.angles) < RESET_TOLERANCE_DEG {
+            let (error, joint) = worst_joint(&s.angles, &frame.angles);
+            if error < RESET_TOLERANCE_DEG {
                 return Ok((Some(s), saw_truth));
             }
+            if error < closest.0 {
+                closest = (error, joint);
+            }
         }
+        self.reset_miss = Some((self.joints[closest.1].clone(), closest.0));
         Ok((None, saw_truth))
     }
 
@@ -189,7 +209,7 @@ impl Env {
             };
             let (p, _) = self.exchange(&v)?;
             let s = Sensed::read(&p, &self.joints, None, Some(&upright))?;
-            let done = max_error_deg(&s.angles, &frame.angles) < RESET_TOLERANCE_DEG;
+            let done = max_error_deg(&s.angles, &frame.angles) < MOTOR_TOLERANCE_DEG;
             q = Some(s.angles);
             if done {
                 break;
@@ -202,7 +222,12 @@ impl Env {
             let (p, _) = self.exchange(&hold)?;
             last = Some(Sensed::read(&p, &self.joints, None, Some(&upright))?);
         }
-        let s = last.ok_or(EnvError::ResetNotApplied(1))?;
+        let s = last.ok_or_else(|| EnvError::ResetNotApplied {
+            cycles: SETTLE_CYCLES,
+            start: self.start,
+            joint: String::new(),
+            error_deg: f64::NAN,
+        })?;
         let report = ResetReport::Trainer {
             joint_error_deg: max_error_deg(&s.angles, &frame.angles),
             tilt_not_set_deg: (frame.torso.rotation * Vector3::z())
@@ -225,8 +250,14 @@ impl Env {
 
 /// Largest difference between two angle rows, degrees.
 fn max_error_deg(a: &[f64], b: &[f64]) -> f64 {
+    worst_joint(a, b).0
+}
+
+/// Largest difference between two angle rows (degrees) and the index where it is.
+fn worst_joint(a: &[f64], b: &[f64]) -> (f64, usize) {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs().to_degrees())
-        .fold(0.0, f64::max)
+        .enumerate()
+        .fold((0.0, 0), |w, (i, e)| if e > w.0 { (e, i) } else { w })
 }

@@ -260,3 +260,26 @@ fn an_unmappable_rig_is_told_its_chains_and_gets_a_template() {
         "{text}"
     );
 }
+
+#[test]
+fn train_resume_takes_the_runs_clip_and_needs_its_folder() {
+    let d = scratch("resume");
+    // No --clip: the run's settings name it; a folder without a run says so.
+    let o = agent(&["train", "--resume", "--out", s(&d), "--minutes", "0.1"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(!err.contains("required arguments"), "{err}");
+    assert!(err.contains("run.json"), "{err}");
+    // Without --resume the clip is required, and said to be.
+    let o = agent(&["train", "--out", s(&d), "--minutes", "0.1"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("--clip is required"), "{err}");
+    // --resume without the folder it resumes.
+    let o = agent(&["train", "--resume", "--minutes", "0.1"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--resume needs the run's --out folder"),
+        "{err}"
+    );
+}

@@ -68,7 +68,7 @@ pub fn demo(a: DemoArgs, world: &WorldArgs) -> anyhow::Result<()> {
         a.minutes
     );
     let run = RunArgs {
-        clip,
+        clip: Some(clip),
         workers: None,
         seed: 0,
         rewards: None,

@@ -20,9 +20,10 @@ use spark_motions::render::contact_sheet;
 /// Settings shared by the commands that build a run.
 #[derive(Debug, Args, Clone)]
 pub struct RunArgs {
-    /// Clip: a clip file, or a hand-made clip (wave, squat, walk-in-place, hands-opposite).
+    /// Clip: a clip file, or a hand-made clip (wave, squat, walk-in-place, hands-opposite);
+    /// required except with `train --resume`, which takes the run's.
     #[arg(long)]
-    pub(crate) clip: String,
+    pub(crate) clip: Option<String>,
     /// Workers (default: the number of cores).
     #[arg(long)]
     pub(crate) workers: Option<usize>,
@@ -56,8 +57,15 @@ pub struct RunArgs {
 }
 
 impl RunArgs {
+    /// The `--clip` given.
+    fn clip(&self) -> anyhow::Result<&str> {
+        self.clip.as_deref().context(
+            "--clip is required (a clip file or wave, squat, walk-in-place, hands-opposite)",
+        )
+    }
+
     fn settings(&self) -> anyhow::Result<RunSettings> {
-        let mut s = RunSettings::new(ClipSource::parse(&self.clip));
+        let mut s = RunSettings::new(ClipSource::parse(self.clip()?));
         if let Some(w) = self.workers {
             if w == 0 {
                 bail!("--workers must be at least 1");
@@ -235,10 +243,11 @@ fn clip_stem(clip: &str) -> String {
 
 /// `train`.
 pub fn train(a: TrainArgs, world: &WorldArgs) -> anyhow::Result<()> {
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("runs").join(clip_stem(&a.run.clip)));
+    let out = match (&a.out, a.resume) {
+        (Some(out), _) => out.clone(),
+        (None, true) => bail!("--resume needs the run's --out folder"),
+        (None, false) => PathBuf::from("runs").join(clip_stem(a.run.clip()?)),
+    };
     let settings = if a.resume {
         RunSettings::load(&out).map_err(anyhow::Error::msg)?
     } else {
@@ -265,12 +274,12 @@ pub fn train(a: TrainArgs, world: &WorldArgs) -> anyhow::Result<()> {
     }
     let s = run_train(&settings, &options, stop_flag())?;
     println!(
-        "trained {} updates, {} steps, {} episodes in {:.0} s ({:.0} steps/s); mean return {:.3}, tracking {:.2}°; {} failures healed, {} servers restarted",
+        "trained {} updates, {} steps, {} episodes in {:.0} s ({:.0} steps/s this session); mean return {:.3}, tracking {:.2}°; {} failures healed, {} servers restarted",
         s.counters.updates,
         s.counters.steps,
         s.counters.episodes,
         s.seconds,
-        s.counters.steps as f64 / s.seconds.max(1e-9),
+        s.session_steps as f64 / s.seconds.max(1e-9),
         s.mean_return,
         s.tracking_deg,
         s.heals,
@@ -362,10 +371,10 @@ pub fn eval(a: EvalArgs, world: &WorldArgs) -> anyhow::Result<()> {
 pub fn play(a: PlayArgs, world: &WorldArgs) -> anyhow::Result<()> {
     let settings = a.run.settings()?;
     let reference = Arc::new(settings.reference().map_err(anyhow::Error::msg)?);
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("runs").join(format!("{}-play", clip_stem(&a.run.clip))));
+    let out = match &a.out {
+        Some(out) => out.clone(),
+        None => PathBuf::from("runs").join(format!("{}-play", clip_stem(a.run.clip()?))),
+    };
     let world = world.eval_world(Some(out.join("server.log")))?;
     let report = evaluate(
         &Driver::Baseline,

@@ -46,6 +46,8 @@ pub struct Summary {
     pub counters: Counters,
     /// Wall seconds of this session.
     pub seconds: f64,
+    /// Environment steps of this session (a resumed run's counters include earlier ones).
+    pub session_steps: u64,
     /// Failures the workers healed in this session.
     pub heals: u64,
     /// Servers restarted in this session.
@@ -201,6 +203,7 @@ pub fn train(
         .map(|m| start + Duration::from_secs_f64(m * 60.0));
     let mut recent = Recent::default();
     let mut counters = global_counters(&global);
+    let steps_before = counters.steps;
     let mut episodes_this_session = 0u64;
     let (mut heals, mut restarts) = (0u64, 0u64);
     let mut last_row = (Instant::now(), counters.steps);
@@ -303,6 +306,7 @@ pub fn train(
     Ok(Summary {
         counters,
         seconds: start.elapsed().as_secs_f64(),
+        session_steps: counters.steps - steps_before,
         heals,
         restarts,
         mean_return,

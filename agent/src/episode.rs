@@ -262,7 +262,7 @@ pub fn replay(
         let mismatch = match event {
             Event::Connected { first: expected } => check(0, expected, &first),
             Event::Trainer { message } => {
-                trainer.send_raw(message.as_bytes())?;
+                trainer.send_raw(message)?;
                 None
             }
             Event::Step {

@@ -92,7 +92,7 @@ pub fn bench(a: BenchArgs, world: &WorldArgs) -> anyhow::Result<()> {
         let s = run_train(&settings, &options, Arc::new(AtomicBool::new(false)))?;
         println!(
             "{workers} worker(s): {:.0} steps/s ({} steps, {} updates); per step and worker: {}",
-            s.counters.steps as f64 / s.seconds,
+            s.session_steps as f64 / s.seconds,
             s.counters.steps,
             s.counters.updates,
             s.timing.describe()

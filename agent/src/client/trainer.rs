@@ -60,15 +60,10 @@ impl TrainerLink {
     }
 
     /// Sends a message as it is (replaying a recording), in order as [`TrainerLink::send`].
-    pub fn send_raw(&mut self, message: &[u8]) -> Result<(), ClientError> {
+    pub fn send_raw(&mut self, message: &str) -> Result<(), ClientError> {
         self.out.clear();
-        self.out.push_str(&String::from_utf8_lossy(message));
+        self.out.push_str(message);
         self.send_ordered()
-    }
-
-    /// Whether the server acknowledges trainer commands (`None` before the first message).
-    pub fn acknowledges(&self) -> Option<bool> {
-        self.acks
     }
 
     /// Sends `self.out` with an acknowledgement request and waits for the answer.

@@ -128,8 +128,6 @@ pub struct Env {
     connected_once: bool,
     /// Whether the server has Spark-RS's training extensions (unknown before the first reset).
     extensions: Option<bool>,
-    /// The joint and error (degrees) by which the last reset missed its pose.
-    reset_miss: Option<(String, f64)>,
     /// How the last episode was reset.
     last_reset: Option<ResetReport>,
 }
@@ -163,7 +161,6 @@ impl Env {
             recorder: None,
             reconnects: 0,
             connected_once: false,
-            reset_miss: None,
             extensions: None,
             last_reset: None,
         }

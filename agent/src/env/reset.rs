@@ -110,33 +110,26 @@ impl Env {
     pub(super) fn put_at_start(&mut self) -> Result<Sensed, EnvError> {
         if self.extensions != Some(false) {
             match self.reset_with_extensions()? {
-                (Some(s), _) => {
+                (Ok(s), _) => {
                     self.extensions = Some(true);
                     self.last_reset = Some(ResetReport::Exact);
                     return Ok(s);
                 }
-                (None, saw_truth) if self.extensions.is_none() && !saw_truth => {
+                (Err(_), saw_truth) if self.extensions.is_none() && !saw_truth => {
                     warn!(
                         "the server shows neither setJoints nor ground truth: resetting with SimSpark's trainer commands"
                     );
                     self.extensions = Some(false);
                 }
-                (None, _) => {
-                    let (joint, error_deg) = self.reset_miss.take().unwrap_or_default();
-                    return Err(EnvError::ResetNotApplied {
-                        cycles: RESET_WAIT_CYCLES,
-                        start: self.start,
-                        joint,
-                        error_deg,
-                    });
-                }
+                (Err(miss), _) => return Err(miss),
             }
         }
         self.reset_with_motors()
     }
 
-    /// The extensions' reset; `(state, whether any perception carried ground truth)`.
-    fn reset_with_extensions(&mut self) -> Result<(Option<Sensed>, bool), EnvError> {
+    /// The extensions' reset; `(the state, or why the pose did not show; whether any
+    /// perception carried ground truth)`.
+    fn reset_with_extensions(&mut self) -> Result<(Result<Sensed, EnvError>, bool), EnvError> {
         let reference = Arc::clone(&self.reference);
         let frame = &reference.frames[self.start];
         let start = self.start_pose();
@@ -169,14 +162,19 @@ impl Env {
             saw_truth |= s.truth;
             let (error, joint) = worst_joint(&s.angles, &frame.angles);
             if error < RESET_TOLERANCE_DEG {
-                return Ok((Some(s), saw_truth));
+                return Ok((Ok(s), saw_truth));
             }
             if error < closest.0 {
                 closest = (error, joint);
             }
         }
-        self.reset_miss = Some((self.joints[closest.1].clone(), closest.0));
-        Ok((None, saw_truth))
+        let miss = EnvError::ResetNotApplied {
+            cycles: RESET_WAIT_CYCLES,
+            start: self.start,
+            joint: self.joints[closest.1].clone(),
+            error_deg: closest.0,
+        };
+        Ok((Err(miss), saw_truth))
     }
 
     /// SimSpark's reset: `move`, the motors to the frame's joints, `move` again, stand still.
@@ -217,17 +215,12 @@ impl Env {
         }
         self.send_trainer(std::slice::from_ref(&place))?;
         let hold = vec![0.0; self.joints.len()];
-        let mut last = None;
-        for _ in 0..SETTLE_CYCLES {
+        let (p, _) = self.exchange(&hold)?;
+        let mut s = Sensed::read(&p, &self.joints, None, Some(&upright))?;
+        for _ in 1..SETTLE_CYCLES {
             let (p, _) = self.exchange(&hold)?;
-            last = Some(Sensed::read(&p, &self.joints, None, Some(&upright))?);
+            s = Sensed::read(&p, &self.joints, None, Some(&upright))?;
         }
-        let s = last.ok_or_else(|| EnvError::ResetNotApplied {
-            cycles: SETTLE_CYCLES,
-            start: self.start,
-            joint: String::new(),
-            error_deg: f64::NAN,
-        })?;
         let report = ResetReport::Trainer {
             joint_error_deg: max_error_deg(&s.angles, &frame.angles),
             tilt_not_set_deg: (frame.torso.rotation * Vector3::z())

@@ -90,15 +90,6 @@ pub fn check_clip(
         episodes.max(1),
         record_dir,
     )?;
-    if let Some(dir) = record_dir {
-        // The robot's motions as clips, to render or inspect like any clip.
-        for (k, e) in report.episodes.iter().enumerate() {
-            let path = dir.join(format!("robot-{k}.json"));
-            e.motion
-                .save(&path)
-                .map_err(|err| EnvError::World(format!("{}: {err}", path.display())))?;
-        }
-    }
     Ok(CheckReport {
         clip_name: clip.name.clone(),
         clip_seconds: clip.duration(),

@@ -4,11 +4,14 @@
 //! tracking error, fall rate and return.
 //!
 //! Each episode runs on a fresh server when the evaluation starts its own, so every
-//! recorded episode can be replayed against a fresh server (see [`crate::episode`]).
+//! recorded episode can be replayed against a fresh server (see [`crate::episode`]). Beside
+//! each recording (`episode-K.json`) the robot's motion is written as a clip (`robot-K.json`).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use rand::SeedableRng as _;
+use rand_chacha::ChaCha8Rng;
 use spark_motions::clip::{Clip, Contacts, Frame, TorsoPose};
 use tracing::{info, warn};
 
@@ -31,6 +34,10 @@ use crate::train::ServerAddress;
 pub enum Driver<'a> {
     /// A trained actor's mean action.
     Policy(&'a ActorCritic),
+    /// A trained actor's actions drawn with its exploration noise, episode `k` from seed
+    /// `seed + k`: on a deterministic server, episodes from the same start are otherwise
+    /// identical, so this is how an evaluation asks how robust a policy is.
+    Sampled(&'a ActorCritic, u64),
     /// The baseline controller alone (a zero residual).
     Baseline,
 }
@@ -48,6 +55,11 @@ pub struct EpisodeResult {
     pub steps: usize,
     /// How high each ankle rose above its lowest point in the episode, m (left, right).
     pub foot_lift: [f64; 2],
+    /// How far the torso went along the clip's direction of travel from the episode's start to
+    /// its end (where it fell, for a fall), m.
+    pub travel_m: f64,
+    /// How far the clip's torso went along the same direction over the same frames, m.
+    pub clip_travel_m: f64,
     /// Where the recording went.
     pub recording: Option<PathBuf>,
     /// The robot's motion as a clip (measured angles, torso poses, and feet in contact by their
@@ -89,6 +101,24 @@ impl Report {
     /// Mean return.
     pub fn mean_return(&self) -> f64 {
         mean(self.episodes.iter().map(|e| e.ret))
+    }
+
+    /// Mean travel along the clip's direction, m: the robot's and the clip's over the same frames.
+    pub fn travel_m(&self) -> (f64, f64) {
+        (
+            mean(self.episodes.iter().map(|e| e.travel_m)),
+            mean(self.episodes.iter().map(|e| e.clip_travel_m)),
+        )
+    }
+
+    /// Share of episodes that lasted at least `seconds` without a fall and travelled at least
+    /// `metres` along the clip's direction.
+    pub fn walked_share(&self, metres: f64, seconds: f64) -> f64 {
+        mean(self.episodes.iter().map(|e| {
+            let walked =
+                !e.fallen && e.steps as f64 * 0.02 >= seconds - 1e-9 && e.travel_m >= metres;
+            f64::from(u8::from(walked))
+        }))
     }
 }
 
@@ -140,7 +170,12 @@ pub fn evaluate(
             if record_dir.is_some() {
                 env.record(Some(Recorder::new(&reference.name)));
             }
-            match run_episode(driver, &mut env) {
+            let episode_driver = match driver {
+                Driver::Sampled(model, seed) => Driver::Sampled(model, seed + k as u64),
+                Driver::Policy(model) => Driver::Policy(model),
+                Driver::Baseline => Driver::Baseline,
+            };
+            match run_episode(&episode_driver, &mut env) {
                 Ok(r) => break (r, env, server),
                 // A failed episode is run again from the start (on a fresh server when the
                 // evaluation starts its own), like a training worker heals.
@@ -159,12 +194,20 @@ pub fn evaluate(
                 .save(&path)
                 .map_err(|e| EnvError::World(e.to_string()))?;
             result.recording = Some(path);
+            // The robot's motion as a clip, to render or inspect like any clip.
+            let motion = dir.join(format!("robot-{k}.json"));
+            result
+                .motion
+                .save(&motion)
+                .map_err(|e| EnvError::World(format!("{}: {e}", motion.display())))?;
         }
         info!(
-            "episode {k}: return {:.3}, tracking {:.2}°, {} steps{}",
+            "episode {k}: return {:.3}, tracking {:.2}°, {} steps, travelled {:.2} m (clip {:.2} m){}",
             result.ret,
             result.tracking_deg,
             result.steps,
+            result.travel_m,
+            result.clip_travel_m,
             if result.fallen { ", fell" } else { "" }
         );
         results.push(result);
@@ -191,11 +234,19 @@ pub fn run_episode(driver: &Driver<'_>, env: &mut Env) -> Result<EpisodeResult, 
         frames: Vec::new(),
     };
     let zero = vec![0.0f32; env.action_len()];
+    let mut rng = match driver {
+        Driver::Sampled(_, seed) => ChaCha8Rng::seed_from_u64(*seed),
+        _ => ChaCha8Rng::seed_from_u64(0),
+    };
+    let start = env.sensed().map(|s| s.torso.translation.vector);
+    let along = reference.travel_direction();
+    let along_of = |v: nalgebra::Vector3<f64>| v.x * along.x + v.y * along.y;
     let (mut ret, mut tracking, mut steps) = (0.0, 0.0, 0);
     let mut ankle_range = [(f64::MAX, f64::MIN); 2];
     loop {
         let action = match driver {
             Driver::Policy(model) => model.act_deterministic(&obs),
+            Driver::Sampled(model, _) => model.act_sampled(&obs, &mut rng),
             Driver::Baseline => zero.clone(),
         };
         let step = env.step(&action)?;
@@ -220,7 +271,15 @@ pub fn run_episode(driver: &Driver<'_>, env: &mut Env) -> Result<EpisodeResult, 
             });
         }
         if step.done {
+            let end = env.sensed().map(|s| s.torso.translation.vector);
+            let travel_m = match (start, end) {
+                (Some(a), Some(b)) => along_of(b - a),
+                _ => 0.0,
+            };
+            let clip_at = |k: usize| reference.frame(0, k).torso.translation.vector;
             return Ok(EpisodeResult {
+                travel_m,
+                clip_travel_m: along_of(clip_at(steps) - clip_at(0)),
                 ret,
                 tracking_deg: tracking / steps as f64,
                 fallen: step.info.fallen,

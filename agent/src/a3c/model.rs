@@ -9,6 +9,8 @@
 //!   server's ground truth) and a scalar value head. Only training needs the critic, so a
 //!   trained actor runs where there is no ground truth.
 
+use rand::Rng as _;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use tch::nn::{self, Module as _};
 use tch::{Kind, Tensor};
@@ -156,6 +158,28 @@ impl ActorCritic {
             Vec::<f32>::try_from(self.mean.forward(&h).tanh().squeeze_dim(0)).unwrap_or_default()
         })
     }
+}
+
+impl ActorCritic {
+    /// An action drawn from the policy's Gaussian for one observation (its mean plus its
+    /// exploration noise), as a worker acts while training.
+    pub fn act_sampled(&self, obs: &[f32], rng: &mut ChaCha8Rng) -> Vec<f32> {
+        let mean = self.act_deterministic(obs);
+        let log_std = tch::no_grad(|| {
+            Vec::<f32>::try_from(self.log_std.clamp(LOG_STD_MIN, LOG_STD_MAX)).unwrap_or_default()
+        });
+        mean.iter()
+            .zip(&log_std)
+            .map(|(m, ls)| m + ls.exp() * gaussian(rng) as f32)
+            .collect()
+    }
+}
+
+/// A standard normal sample (Box-Muller).
+pub(crate) fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
+    let u1: f64 = rng.random::<f64>().max(1e-300);
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
 }
 
 /// Log-density of Gaussian actions `[batch, action]` under `f`, summed over the action

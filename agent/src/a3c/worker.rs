@@ -8,10 +8,12 @@ use std::sync::mpsc::Sender;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use rand::{Rng as _, SeedableRng as _};
+use rand::SeedableRng as _;
 use rand_chacha::ChaCha8Rng;
 use tch::{Kind, Tensor};
 use tracing::{info, warn};
+
+use super::model::gaussian;
 
 use super::{A3cConfig, ActorCritic, Counters, Global, Rollout, advantages, entropy, log_prob};
 use crate::client::ClientError;
@@ -400,11 +402,4 @@ fn clip_grad_norm(vars: &[Tensor], max: f64) {
             }
         }
     });
-}
-
-/// A standard normal sample (Box-Muller).
-fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = rng.random::<f64>().max(1e-300);
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
 }

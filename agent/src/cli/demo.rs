@@ -98,6 +98,8 @@ pub fn demo(a: DemoArgs, world: &WorldArgs) -> anyhow::Result<()> {
             clip: None,
             episodes: 5,
             out: None,
+            max_steps: None,
+            sample: false,
         },
         world,
     )?;
@@ -123,6 +125,9 @@ fn prepare_mocap(bvh: &Path, out: &Path, world: &WorldArgs) -> anyhow::Result<St
         write_map: None,
         sheet: Some(sheet.clone()),
         fps: None,
+        speed: 1.0,
+        loop_gait: None,
+        lead_in: 0.0,
     })?;
     println!("source and Nao side by side: {}", sheet.display());
     println!("checking the clip open loop on a real server");

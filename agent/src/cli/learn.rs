@@ -21,7 +21,9 @@ use spark_motions::render::contact_sheet;
 #[derive(Debug, Args, Clone)]
 pub struct RunArgs {
     /// Clip: a clip file, or a hand-made clip (wave, squat, walk-in-place, hands-opposite);
-    /// required except with `train --resume`, which takes the run's.
+    /// required except with `train --resume`, which takes the run's (given with `--resume`, the
+    /// run goes on with this clip instead: a curriculum step, such as the same walk played
+    /// faster; its learned joints must be the run's).
     #[arg(long)]
     pub(crate) clip: Option<String>,
     /// Workers (default: the number of cores).
@@ -175,6 +177,15 @@ pub struct EvalArgs {
     /// Folder for the recorded episodes and pictures (default RUN/eval).
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
+    /// Longest episode in steps of 0.02 s (default: the run's training episodes; a clip's
+    /// episode also ends with the clip).
+    #[arg(long)]
+    pub(crate) max_steps: Option<usize>,
+    /// Draw the policy's actions with its exploration noise (episode K seeded with K) instead of
+    /// taking its mean: on the deterministic server every episode from frame 0 is otherwise the
+    /// same, so this measures how robust the policy is.
+    #[arg(long)]
+    pub(crate) sample: bool,
 }
 
 /// `play --clip CLIP`: the open-loop baseline.
@@ -249,7 +260,11 @@ pub fn train(a: TrainArgs, world: &WorldArgs) -> anyhow::Result<()> {
         (None, false) => PathBuf::from("runs").join(clip_stem(a.run.clip()?)),
     };
     let settings = if a.resume {
-        RunSettings::load(&out).map_err(anyhow::Error::msg)?
+        let mut s = RunSettings::load(&out).map_err(anyhow::Error::msg)?;
+        if let Some(c) = &a.run.clip {
+            s.clip = ClipSource::parse(c);
+        }
+        s
     } else {
         a.run.settings()?
     };
@@ -296,15 +311,18 @@ fn print_report(label: &str, r: &Report) {
         }
     }
     let [left, right] = r.foot_lift();
+    let (travel, clip_travel) = r.travel_m();
     println!(
-        "{label}: {} episodes of {:.1} s, tracking error {:.2}°, falls {:.0}%, mean return {:.3}, foot lift left {:.1} cm, right {:.1} cm",
+        "{label}: {} episodes of {:.1} s, tracking error {:.2}°, falls {:.0}%, mean return {:.3}, foot lift left {:.1} cm, right {:.1} cm, travelled {:.2} m (clip {:.2} m)",
         r.episodes.len(),
         r.seconds(),
         r.tracking_deg(),
         100.0 * r.fall_rate(),
         r.mean_return(),
         100.0 * left,
-        100.0 * right
+        100.0 * right,
+        travel,
+        clip_travel
     );
 }
 
@@ -340,19 +358,27 @@ pub fn eval(a: EvalArgs, world: &WorldArgs) -> anyhow::Result<()> {
     if let Some(c) = &a.clip {
         settings.clip = ClipSource::parse(c);
     }
+    if let Some(m) = a.max_steps {
+        settings.max_steps = m.max(1);
+    }
     let global = Global::load(&a.policy.join("checkpoint"))?;
     let reference = Arc::new(settings.reference().map_err(anyhow::Error::msg)?);
     let out = a.out.clone().unwrap_or_else(|| a.policy.join("eval"));
     let world = world.eval_world(Some(out.join("server.log")))?;
+    let (driver, label) = if a.sample {
+        (Driver::Sampled(global.model(), 0), "policy (sampled)")
+    } else {
+        (Driver::Policy(global.model()), "policy")
+    };
     let report = evaluate(
-        &Driver::Policy(global.model()),
+        &driver,
         Arc::clone(&reference),
         settings.env_config(None),
         &world,
         a.episodes,
         Some(&out),
     )?;
-    print_report("policy", &report);
+    print_report(label, &report);
     let baseline = evaluate(
         &Driver::Baseline,
         reference,

@@ -10,7 +10,9 @@ use spark_motions::handmade::{Handmade, make};
 use spark_motions::nao::{NaoModel, to_bvh};
 use spark_motions::quality::QualityReport;
 use spark_motions::render::{SourceView, contact_sheet, joint_curves};
-use spark_motions::retarget::{JointMap, RetargetOptions, SourceTrack, retarget as run_retarget};
+use spark_motions::retarget::{
+    JointMap, RetargetOptions, SourceTrack, retarget as run_retarget, source_track,
+};
 use spark_motions::skeleton::Skeleton;
 
 /// `retarget IN.bvh --out clip.json [--type N] [--map map.toml] [--write-map map.toml]`.
@@ -39,6 +41,20 @@ pub struct RetargetArgs {
     /// at 60 fps although their headers say 120; see the shared clips' SOURCES.md).
     #[arg(long)]
     pub(crate) fps: Option<f64>,
+    /// Play the clip this many times faster than the source (a walk at the Nao's size: its
+    /// stride is a quarter of a person's, so at the person's cadence it covers a quarter of the
+    /// ground).
+    #[arg(long, default_value_t = 1.0)]
+    pub(crate) speed: f64,
+    /// Repeat the source's middle gait cycle (left touchdown to left touchdown) for this many
+    /// seconds of clip, the body carried forward by the cycle's advance each time: a walk longer
+    /// than its capture.
+    #[arg(long, value_name = "SECONDS")]
+    pub(crate) loop_gait: Option<f64>,
+    /// Hold the first pose this many seconds before the motion starts (a robot is put at the
+    /// first pose at rest; a walk starting mid-stride throws it over).
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.0)]
+    pub(crate) lead_in: f64,
 }
 
 /// Applies a `--fps` override; a rate that is not a positive finite number is an error.
@@ -112,17 +128,14 @@ fn read_bvh(p: &PathBuf) -> anyhow::Result<spark_motions::bvh::Bvh> {
 fn source_for(
     bvh: &spark_motions::bvh::Bvh,
     map: Option<JointMap>,
+    opts: &RetargetOptions,
 ) -> anyhow::Result<(SourceTrack, Skeleton, JointMap)> {
     let skel = Skeleton::from_bvh(bvh);
     let map = match map {
         Some(m) => m,
         None => JointMap::detect(&skel)?,
     };
-    Ok((
-        SourceTrack::build(bvh, &map, spark_motions::clip::DT)?,
-        skel,
-        map,
-    ))
+    Ok((source_track(bvh, &map, opts)?, skel, map))
 }
 
 /// Runs `retarget`.
@@ -151,20 +164,23 @@ pub fn retarget(a: RetargetArgs) -> anyhow::Result<()> {
         None => None,
     };
     let model = NaoModel::load(a.robot_type)?;
-    let (track, skel, map) = source_for(&bvh, map)?;
     let name = a
         .input
         .file_stem()
         .map_or("clip".into(), |s| s.to_string_lossy().into_owned());
-    let opts = RetargetOptions {
-        map: Some(map.clone()),
+    let mut opts = RetargetOptions {
         name,
         source: a
             .input
             .file_name()
             .map(|s| s.to_string_lossy().into_owned()),
+        speed: a.speed,
+        loop_seconds: a.loop_gait,
+        lead_in: a.lead_in,
         ..RetargetOptions::default()
     };
+    let (track, skel, map) = source_for(&bvh, map, &opts)?;
+    opts.map = Some(map.clone());
     let clip = run_retarget(&track, &model, &opts)?;
     clip.save(out)?;
     println!(
@@ -220,7 +236,7 @@ pub fn clip(c: ClipCommand) -> anyhow::Result<()> {
                 Some(p) => {
                     let mut b = read_bvh(&p)?;
                     apply_fps(&mut b, fps)?;
-                    let (track, skel, _) = source_for(&b, None)?;
+                    let (track, skel, _) = source_for(&b, None, &RetargetOptions::default())?;
                     let view = SourceView {
                         track: &track,
                         names: &skel.names,

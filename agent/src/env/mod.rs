@@ -130,6 +130,8 @@ pub struct Env {
     extensions: Option<bool>,
     /// How the last episode was reset.
     last_reset: Option<ResetReport>,
+    /// The robot's torso position when the episode started (ground truth), for the root term.
+    origin: Option<nalgebra::Vector3<f64>>,
 }
 
 impl Env {
@@ -163,6 +165,7 @@ impl Env {
             connected_once: false,
             extensions: None,
             last_reset: None,
+            origin: None,
         }
     }
 
@@ -275,6 +278,7 @@ impl Env {
         self.k = 0;
         self.state = None;
         let s = self.put_at_start()?;
+        self.origin = s.truth.then_some(s.torso.translation.vector);
         let mut obs = Vec::with_capacity(self.observation_len());
         let next = self.reference.frame(self.start, 1);
         observe(
@@ -341,7 +345,15 @@ impl Env {
         let model = &self.reference.model;
         let features = PoseFeatures::of(model, &s.torso, &s.angles);
         let rewards = &self.config.rewards;
-        let parts = rewards.reward(&s, &features, next, &reference.active);
+        // The root term compares travel since the start: the robot stands where the server put
+        // it, not at the clip's absolute position.
+        let root_error = self.origin.filter(|_| s.truth).map(|o| {
+            let robot = s.torso.translation.vector - o;
+            let clip = next.torso.translation.vector
+                - reference.frame(self.start, 0).torso.translation.vector;
+            (robot - clip).xy().norm_squared()
+        });
+        let parts = rewards.reward(&s, &features, next, &reference.active, root_error);
         let fallen = rewards.fallen(&s, next);
         let clip_over = !self.reference.looping && self.start + self.k + 1 >= self.reference.len();
         let truncated = !fallen && (self.k >= self.config.max_steps || clip_over);

@@ -77,10 +77,21 @@ pub struct RewardConfig {
     pub end_effector: Term,
     /// DeepMimic centre-of-mass term.
     pub com: Term,
+    /// DeepMimic root term, over the squared horizontal distance (m²) between the torso's travel
+    /// since the episode's start and the clip's over the same frames (paid only with ground truth).
+    #[serde(default = "no_term")]
+    pub root: Term,
     /// Balance bonuses.
     pub balance: Balance,
     /// Falls.
     pub termination: Termination,
+}
+
+fn no_term() -> Term {
+    Term {
+        weight: 0.0,
+        k: 0.0,
+    }
 }
 
 fn default_fall_drop() -> f64 {
@@ -138,13 +149,15 @@ impl RewardConfig {
             .min(r.torso.translation.vector.z - t.fall_drop)
     }
 
-    /// The reward of reaching `s` (with features `f`) when the reference is `r`.
+    /// The reward of reaching `s` (with features `f`) when the reference is `r`; `root_error` is
+    /// the squared travel error of the torso (m², see [`RewardConfig::root`]) where it is known.
     pub fn reward(
         &self,
         s: &Sensed,
         f: &PoseFeatures,
         r: &RefFrame,
         active: &[usize],
+        root_error: Option<f64>,
     ) -> RewardParts {
         let sq = |a: f64, b: f64| (a - b) * (a - b);
         let pose_err: f64 = s
@@ -190,6 +203,7 @@ impl RewardConfig {
             velocity: self.velocity.value(vel_err),
             end_effector: self.end_effector.value(ee_err),
             com: self.com.value(com_err),
+            root: root_error.map_or(0.0, |e| self.root.value(e)),
             balance,
             tracking_error_deg: if active.is_empty() {
                 0.0
@@ -217,6 +231,8 @@ pub struct RewardParts {
     pub end_effector: f64,
     /// Centre-of-mass term.
     pub com: f64,
+    /// Root (travel) term.
+    pub root: f64,
     /// Balance bonuses.
     pub balance: f64,
     /// Mean absolute angle error over the clip's active joints, degrees (not a reward: the
@@ -227,7 +243,13 @@ pub struct RewardParts {
 impl RewardParts {
     /// The step's reward.
     pub fn total(&self) -> f64 {
-        self.imitation + self.pose + self.velocity + self.end_effector + self.com + self.balance
+        self.imitation
+            + self.pose
+            + self.velocity
+            + self.end_effector
+            + self.com
+            + self.root
+            + self.balance
     }
 }
 

@@ -10,7 +10,6 @@
 //! stand during [`RAMP`] frames before the other lifts, and released as long after it is back down.
 
 use super::source::SourceTrack;
-use crate::clip::DT;
 
 /// A polygon the centre of mass must be over in one frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,11 +53,7 @@ pub(super) fn plan(
     };
     let idx = src.idx;
     let hip = |k: usize| nalgebra::center(&src.pos[k][idx.left.hip], &src.pos[k][idx.right.hip]);
-    let speed = |k: usize| {
-        let (a, b) = (k.saturating_sub(1), (k + 1).min(n.saturating_sub(1)));
-        let steps = (b - a).max(1) as f64;
-        (hip(b) - hip(a)).xy().norm() / (steps * DT * src_leg_len.max(1e-6))
-    };
+    let speed = |k: usize| hip_speed(src, k, src_leg_len);
     let mut out: Vec<[Option<Support>; 2]> = (0..n)
         .map(|k| {
             let both = (left[k] && right[k]).then_some(Support {
@@ -110,4 +105,24 @@ pub(super) fn plan(
         k = e;
     }
     out
+}
+
+/// The source's hip-centre speed at frame `k`, in leg lengths per second.
+fn hip_speed(src: &SourceTrack, k: usize, src_leg_len: f64) -> f64 {
+    let n = src.len();
+    let idx = src.idx;
+    let hip = |k: usize| nalgebra::center(&src.pos[k][idx.left.hip], &src.pos[k][idx.right.hip]);
+    let (a, b) = (k.saturating_sub(1), (k + 1).min(n.saturating_sub(1)));
+    let steps = (b - a).max(1) as f64;
+    (hip(b) - hip(a)).xy().norm() / (steps * src.dt * src_leg_len.max(1e-6))
+}
+
+/// Whether the source walks: it stands on one foot at some frame while its hips travel faster
+/// than [`STILL_SPEED`]. Such a clip's balance is dynamic (see `retarget::zmp`).
+pub(super) fn walks(src: &SourceTrack, stance: &[Vec<bool>], src_leg_len: f64) -> bool {
+    let (Some(left), Some(right)) = (stance.first(), stance.get(1)) else {
+        return false;
+    };
+    (0..src.len().min(left.len()))
+        .any(|k| left[k] != right[k] && hip_speed(src, k, src_leg_len) >= STILL_SPEED)
 }

@@ -29,6 +29,20 @@ pub(super) struct LegTargets {
     pub flat: f64,
 }
 
+/// Frames over which a planted foot's target blends in from and out to the source's.
+pub(super) const BLEND: usize = 4;
+
+/// Where a frame's centre of mass must be.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Balance<'a> {
+    /// Over these support polygons (none: anywhere).
+    Over(&'a [Option<Support>; 2]),
+    /// At this point (xy): a walk's planned CoM.
+    At([f64; 2]),
+}
+
+const NO_SUPPORT: [Option<Support>; 2] = [None, None];
+
 /// Stance foot error (m) under which no rigid correction is made.
 const PLANT_TOLERANCE: f64 = 5e-4;
 /// Solve / correct rounds per frame.
@@ -59,16 +73,20 @@ pub(super) struct LegSolver<'a> {
 impl LegSolver<'_> {
     /// Solves both legs for one frame, moving `torso` (starting at its target) as the stance feet and
     /// balance require. The last step is always a leg solve, so the legs match the final torso.
-    /// `support` lists the polygons the centre of mass must be over; the torso is shifted until it is.
+    /// `balance` says where the centre of mass must be; the torso is shifted until it is there.
     pub(super) fn solve(
         &self,
         angles: &mut [f64],
         torso: &mut Isometry3<f64>,
         t: &[LegTargets; 2],
         stance: [bool; 2],
-        support: &[Option<Support>; 2],
+        balance: Balance<'_>,
         near: Option<(&[f64], f64)>,
     ) {
+        let (support, com_target) = match balance {
+            Balance::Over(s) => (s, None),
+            Balance::At(c) => (&NO_SUPPORT, Some(c)),
+        };
         let m = self.model;
         let torso0 = torso.translation.vector;
         let feet = [m.foot(false), m.foot(true)];
@@ -129,7 +147,16 @@ impl LegSolver<'_> {
                 *torso = c * *torso;
                 moved = true;
             }
-            if support.iter().any(Option::is_some) {
+            if let Some(target) = com_target {
+                let com = m.com(&m.deltas(torso, angles));
+                let off = [target[0] - com.x, target[1] - com.y];
+                if off[0].hypot(off[1]) > PLANT_TOLERANCE {
+                    // As for the support polygon: the feet stay, the torso carries the CoM.
+                    torso.translation.vector.x += off[0];
+                    torso.translation.vector.y += off[1];
+                    moved = true;
+                }
+            } else if support.iter().any(Option::is_some) {
                 let d = m.deltas(torso, angles);
                 let sides = [
                     m.side_sole_corners(&d, false),
@@ -191,4 +218,67 @@ pub(super) fn sole_offsets(model: &NaoModel, leg: &LimbSites, right: bool) -> Ve
 /// Height (m, ≥ 0) the ankle must have for no corner of [`sole_offsets`] under `q` to be below 0.
 pub(super) fn ankle_clearance(offsets: &[Vector3<f64>], q: &UnitQuaternion<f64>) -> f64 {
     -offsets.iter().map(|c| (q * c).z).fold(0.0, f64::min)
+}
+
+/// Lowers the torso (and the knee targets with it) where a leg would have to stretch beyond 97 %
+/// of its length, smoothly over neighbouring frames.
+pub(super) fn lower_torso(
+    torso_pos: &mut [Point3<f64>],
+    leg_t: &mut [[LegTargets; 2]],
+    torso_rot: &[UnitQuaternion<f64>],
+    legs: &[LimbSites; 2],
+    leg_len: &[f64; 2],
+) {
+    let drop: Vec<f64> = torso_pos
+        .iter()
+        .zip(torso_rot)
+        .zip(leg_t.iter())
+        .map(|((p, r), t)| {
+            let torso = Isometry3::from_parts(Translation3::from(p.coords), *r);
+            (0..2)
+                .map(|s| ((torso * legs[s].root.rest) - t[s].ankle).norm() - 0.97 * leg_len[s])
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let drop = moving(&moving(&drop, 8, f64::max), 8, |a, b| a + b);
+    for ((p, t), d) in torso_pos.iter_mut().zip(leg_t.iter_mut()).zip(drop) {
+        p.z -= d;
+        for side in t.iter_mut() {
+            side.knee.z -= d;
+        }
+    }
+}
+
+/// Moves the plant of side `s`'s stance run `start..end` by `off`, blending back out after the run
+/// the way planting blended in (the foot then leaves from where it stood).
+pub(super) fn replant(
+    leg_t: &mut [[LegTargets; 2]],
+    s: usize,
+    start: usize,
+    end: usize,
+    off: Vector3<f64>,
+) {
+    let stop = (end + BLEND).min(leg_t.len());
+    for (j, t) in leg_t.iter_mut().enumerate().take(stop).skip(start) {
+        let w = if j < end {
+            1.0
+        } else {
+            1.0 - (j + 1 - end) as f64 / (BLEND + 1) as f64
+        };
+        t[s].ankle += off * w;
+    }
+}
+
+/// Centred moving window fold (`f` = max or sum; a sum is turned into a mean).
+fn moving(v: &[f64], half: usize, f: fn(f64, f64) -> f64) -> Vec<f64> {
+    let n = v.len();
+    let is_sum = f(1.0, 1.0) == 2.0;
+    (0..n)
+        .map(|k| {
+            let (a, b) = (k.saturating_sub(half), (k + half + 1).min(n));
+            let init = if is_sum { 0.0 } else { f64::NEG_INFINITY };
+            let r = v[a..b].iter().copied().fold(init, f);
+            if is_sum { r / (b - a) as f64 } else { r }
+        })
+        .collect()
 }

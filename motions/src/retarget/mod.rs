@@ -10,20 +10,25 @@
 //! leave free stays where it was, and a limb keeps its branch), solves each limb; the head copies the yaw and pitch of the source head
 //! relative to the torso (the components its two hinges can express). Where both feet stand, the
 //! torso is shifted until the centre of mass is over the support polygon; where the source stands
-//! still on one foot, over that foot, shifted there gradually before and back after. Last, each
+//! still on one foot, over that foot, shifted there gradually before and back after; where it walks,
+//! along a path whose pendulum ZMP stays on the standing soles (`zmp`). A walk can be
+//! repeated cycle by cycle beyond its capture ([`gait`]) and played faster than the source. Last, each
 //! joint's step is capped at the motor speed limit: the solves themselves are not held to it, as
 //! a solve held to the speed window swung between two poses on alternate frames (chatter).
 
 mod arms;
 mod balance;
 mod draft;
+pub mod gait;
 mod legs;
 pub mod map;
 mod solve;
 pub mod source;
 pub mod structure;
+mod zmp;
 
+pub use gait::{GaitCycle, loop_gait};
 pub use map::{JointMap, SideMap, side_of};
-pub use solve::{RetargetOptions, retarget, retarget_bvh};
+pub use solve::{RetargetOptions, retarget, retarget_bvh, source_track};
 pub use source::SourceTrack;
 pub use structure::{MapDraft, SideDraft, analyse};

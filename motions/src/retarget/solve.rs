@@ -4,9 +4,12 @@ use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vecto
 
 use super::arms::ArmSolver;
 use super::balance;
-use super::legs::{LegSolver, LegTargets, ankle_clearance, sole_offsets};
+use super::legs::{
+    BLEND, Balance, LegSolver, LegTargets, ankle_clearance, lower_torso, replant, sole_offsets,
+};
 use super::map::{JointMap, SideIdx};
 use super::source::{SourceTrack, torso_frame};
+use super::zmp;
 use crate::bvh::Bvh;
 use crate::clip::{Clip, Contacts, DT, Effectors, Frame, TorsoPose, arr};
 use crate::error::MotionError;
@@ -28,6 +31,13 @@ pub struct RetargetOptions {
     pub name: String,
     /// Source description stored in the clip.
     pub source: Option<String>,
+    /// How many times faster than the source the clip plays (1 = the source's timing).
+    pub speed: f64,
+    /// Repeat the source's middle gait cycle for this many seconds of clip (a walk longer than its
+    /// capture; see `retarget::gait`).
+    pub loop_seconds: Option<f64>,
+    /// Seconds the first pose is held before the motion starts (see `retarget::gait::lead_in`).
+    pub lead_in: f64,
 }
 
 impl Default for RetargetOptions {
@@ -39,6 +49,9 @@ impl Default for RetargetOptions {
             support_margin: 0.012,
             name: "clip".into(),
             source: None,
+            speed: 1.0,
+            loop_seconds: None,
+            lead_in: 0.0,
         }
     }
 }
@@ -54,8 +67,39 @@ pub fn retarget_bvh(
         None => JointMap::detect(&crate::skeleton::Skeleton::from_bvh(bvh))?,
     };
     tracing::debug!(convention = %map.convention, "joint map");
-    let track = SourceTrack::build(bvh, &map, DT)?;
-    retarget(&track, model, opts)
+    retarget(&source_track(bvh, &map, opts)?, model, opts)
+}
+
+/// The source track a retargeting with `opts` solves: sampled at the clip's frame time times
+/// `opts.speed`, its gait cycle repeated where `opts.loop_seconds` asks.
+pub fn source_track(
+    bvh: &Bvh,
+    map: &JointMap,
+    opts: &RetargetOptions,
+) -> Result<SourceTrack, MotionError> {
+    if !(opts.speed.is_finite() && opts.speed > 0.0) {
+        return Err(MotionError::Invalid(format!(
+            "speed {}: expected a positive number",
+            opts.speed
+        )));
+    }
+    if !(opts.lead_in.is_finite() && opts.lead_in >= 0.0) {
+        return Err(MotionError::Invalid(format!(
+            "lead-in of {} s: expected a number of seconds, 0 or more",
+            opts.lead_in
+        )));
+    }
+    let track = SourceTrack::build(bvh, map, DT * opts.speed)?;
+    let track = match opts.loop_seconds {
+        Some(s) if !(s.is_finite() && s > 0.0) => {
+            return Err(MotionError::Invalid(format!(
+                "loop of {s} s: expected a positive number of seconds"
+            )));
+        }
+        Some(seconds) => super::gait::loop_gait(&track, seconds, DT)?,
+        None => track,
+    };
+    Ok(super::gait::lead_in(&track, opts.lead_in, DT))
 }
 
 fn dist(a: &Point3<f64>, b: &Point3<f64>) -> f64 {
@@ -74,9 +118,6 @@ fn foot_rot(yaw: f64, pitch: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw)
         * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), pitch)
 }
-
-/// Frames over which a planted foot's target blends in from and out to the source's.
-const BLEND: usize = 4;
 
 /// Weight per rad² of the pull towards the previous frame's pose: a joint 0.1 rad (5.7°) away
 /// costs as much as a target missed by 5.5 mm. It decides what the targets leave free, and it
@@ -155,10 +196,15 @@ pub fn retarget(
         .collect();
     let rest_torso = torso_frame(rest, &idx);
     let rest_head = rest_torso.inverse() * src_head_rot_rest(src);
-    let stance: Vec<Vec<bool>> = sides.iter().map(|s| src.stance(s, DT)).collect();
+    let mut stance = [
+        src.stance(&idx.left, src.dt),
+        src.stance(&idx.right, src.dt),
+    ];
+    super::source::double_supports(&mut stance);
     let src_leg = src_seg(idx.left.hip, idx.left.knee, idx.left.ankle);
     let foot_gap = dist(&legs[0].root.rest, &legs[1].root.rest);
-    let support = if opts.balance {
+    let walking = opts.balance && balance::walks(src, &stance, src_leg.0 + src_leg.1);
+    let support = if opts.balance && !walking {
         balance::plan(src, &stance, src_leg.0 + src_leg.1, foot_gap)
     } else {
         vec![[None, None]; n]
@@ -283,6 +329,14 @@ pub fn retarget(
             k = e;
         }
     }
+    // A walk swings its feet flat, as robots walk: the Nao has no toes to roll over, and the
+    // source's toe-off pitch (heel up, toes down) drove the Nao's toes into the floor as the
+    // foot left it.
+    if walking {
+        for s in 0..2 {
+            flat_swing(&mut leg_t, s, &stance[s]);
+        }
+    }
     // Swing feet above the ground: the source's foot may pass lower than the Nao's sole allows at
     // the Nao's proportions and foot pitch (measured: walks went 5-6 cm into the floor).
     let soles = [
@@ -294,23 +348,8 @@ pub fn retarget(
             t.ankle.z = t.ankle.z.max(ankle_clearance(o, &t.foot));
         }
     }
-    // Lower the torso where a leg would have to stretch beyond 97 % of its length.
-    let mut drop: Vec<f64> = (0..n)
-        .map(|k| {
-            let torso =
-                Isometry3::from_parts(Translation3::from(torso_pos[k].coords), torso_rot[k]);
-            (0..2)
-                .map(|s| dist(&(torso * legs[s].root.rest), &leg_t[k][s].ankle) - 0.97 * leg_len[s])
-                .fold(0.0, f64::max)
-        })
-        .collect();
-    drop = moving(&moving(&drop, 8, f64::max), 8, |a, b| a + b);
-    for k in 0..n {
-        torso_pos[k].z -= drop[k];
-        for s in 0..2 {
-            leg_t[k][s].knee.z -= drop[k];
-        }
-    }
+    // A walk's CoM: planned so its pendulum ZMP stays on the standing soles.
+    let lipm = walking.then(|| zmp::plan(model, &leg_t, &stance, &soles, &torso_pos));
     // Solve.
     let chains = [
         model.chain("laj"),
@@ -329,8 +368,6 @@ pub fn retarget(
             angles[an] = 0.2;
         }
     }
-    let mut all = Vec::with_capacity(n);
-    let mut torsos = Vec::with_capacity(n);
     let leg_solver = LegSolver {
         model,
         ik: &opts.ik,
@@ -342,7 +379,9 @@ pub fn retarget(
     let solve_frame = |k: usize,
                        angles: &mut Vec<f64>,
                        near: Option<(&[f64], f64)>,
-                       leg_t: &[[LegTargets; 2]]| {
+                       torso_pos: &[Point3<f64>],
+                       leg_t: &[[LegTargets; 2]],
+                       com_plan: &[Option<[f64; 2]>]| {
         for s in 0..2 {
             let (hand, elbow) = (arm_t[k][s].1, arm_t[k][s].0);
             arm_solvers[s].solve(model, &opts.ik, angles, hand, elbow, near);
@@ -366,7 +405,7 @@ pub fn retarget(
             &mut torso,
             &leg_t[k],
             [0, 1].map(|s| stance[s][k] && !touchdown[s]),
-            &support[k],
+            com_plan[k].map_or(Balance::Over(&support[k]), Balance::At),
             near,
         );
         (torso, touchdown)
@@ -378,27 +417,61 @@ pub fn retarget(
     // ...; 104 reversals per second). The speed limit is applied to the solved motion afterwards.
     // The first frame is solved SETTLE + 1 times, each pulled towards the last, so the clip
     // starts from a settled pose rather than from wherever the zero pose's solve stopped.
-    let mut previous = angles.clone();
-    for pass in 0..n + SETTLE {
-        let k = pass.saturating_sub(SETTLE);
-        let near = (pass > 0).then_some((&previous[..], CONTINUITY));
-        let (torso, touchdown) = solve_frame(k, &mut angles, near, &leg_t);
-        if touchdown.iter().any(|&t| t) {
-            let d = model.deltas(&torso, &angles);
-            for s in (0..2).filter(|&s| touchdown[s]) {
-                let off = model.site(&d, legs[s].end) - leg_t[k][s].ankle;
-                let off = Vector3::new(off.x, off.y, 0.0);
-                let end = (k..n).find(|&j| !stance[s][j]).unwrap_or(n);
-                replant(&mut leg_t, s, k, end, off);
+    let start_angles = angles.clone();
+    let solve_all = |torso_pos: &[Point3<f64>],
+                     leg_t: &mut Vec<[LegTargets; 2]>,
+                     com_plan: &[Option<[f64; 2]>]| {
+        let mut angles = start_angles.clone();
+        let mut all = Vec::with_capacity(n);
+        let mut torsos = Vec::with_capacity(n);
+        let mut previous = angles.clone();
+        for pass in 0..n + SETTLE {
+            let k = pass.saturating_sub(SETTLE);
+            let near = (pass > 0).then_some((&previous[..], CONTINUITY));
+            let (torso, touchdown) = solve_frame(k, &mut angles, near, torso_pos, leg_t, com_plan);
+            if touchdown.iter().any(|&t| t) {
+                let d = model.deltas(&torso, &angles);
+                for s in (0..2).filter(|&s| touchdown[s]) {
+                    let off = model.site(&d, legs[s].end) - leg_t[k][s].ankle;
+                    let off = Vector3::new(off.x, off.y, 0.0);
+                    let end = (k..n).find(|&j| !stance[s][j]).unwrap_or(n);
+                    replant(leg_t, s, k, end, off);
+                }
             }
+            previous.copy_from_slice(&angles);
+            if pass < SETTLE {
+                continue;
+            }
+            torsos.push(torso);
+            all.push(angles.clone());
         }
-        previous.copy_from_slice(&angles);
-        if pass < SETTLE {
-            continue;
+        (all, torsos)
+    };
+    // A walk's CoM follows the pendulum plan sideways; along the walk it keeps the source's path
+    // (see [`SAGITTAL_ZMP`]). The plan is taken relative to the CoM a first solve without it
+    // gives, and the torso targets are moved by that shift (and by the plant corrections the first
+    // solve made) before the lowering, so the legs the final solve gets can reach.
+    let mut com_plan = vec![None; n];
+    if let Some(lipm) = &lipm {
+        let (mut tp, mut lt) = (torso_pos.clone(), leg_t.clone());
+        lower_torso(&mut tp, &mut lt, &torso_rot, &legs, &leg_len);
+        let (first_angles, first) = solve_all(&tp, &mut lt, &com_plan);
+        let coms: Vec<Point3<f64>> = first
+            .iter()
+            .zip(&first_angles)
+            .map(|(t, a)| model.com(&model.deltas(t, a)))
+            .collect();
+        let along = zmp::walk_direction(&torso_pos, &torso_rot);
+        for k in 0..n {
+            let (target, shift) = zmp::com_target(lipm[k], &coms[k], &along);
+            com_plan[k] = Some(target);
+            let moved = first[k].translation.vector - tp[k].coords;
+            torso_pos[k].x += moved.x + shift.x;
+            torso_pos[k].y += moved.y + shift.y;
         }
-        torsos.push(torso);
-        all.push(angles.clone());
     }
+    lower_torso(&mut torso_pos, &mut leg_t, &torso_rot, &legs, &leg_len);
+    let (mut all, torsos) = solve_all(&torso_pos, &mut leg_t, &com_plan);
     // Motor speed limit: cap each step (forward pass), slightly inside the limit.
     for k in 1..n {
         for (j, jt) in model.joints.iter().enumerate() {
@@ -434,35 +507,43 @@ pub fn retarget(
     Ok(clip)
 }
 
-/// Moves the plant of side `s`'s stance run `start..end` by `off`, blending back out after the run
-/// the way planting blended in (the foot then leaves from where it stood).
-fn replant(leg_t: &mut [[LegTargets; 2]], s: usize, start: usize, end: usize, off: Vector3<f64>) {
-    let stop = (end + BLEND).min(leg_t.len());
-    for (j, t) in leg_t.iter_mut().enumerate().take(stop).skip(start) {
-        let w = if j < end {
-            1.0
+/// Holds side `s`'s foot flat in every frame, turning its heading during each swing from the plant
+/// it left to the plant it lands on. Turning it to the source's heading instead sent the swing
+/// hip's yaw-pitch joint on excursions at the motor limit and straight back (02_01: 17° in 3
+/// frames, 2 reversals per second).
+fn flat_swing(leg_t: &mut [[LegTargets; 2]], s: usize, stance: &[bool]) {
+    let n = leg_t.len().min(stance.len());
+    let yaw = |t: &LegTargets| {
+        let f = t.foot * Vector3::y();
+        f64::atan2(-f.x, f.y)
+    };
+    let own: Vec<f64> = leg_t.iter().map(|t| yaw(&t[s])).collect();
+    let mut k = 0;
+    while k < n {
+        let e = (k..n).find(|&j| stance[j] != stance[k]).unwrap_or(n);
+        if !stance[k] {
+            let from = if k > 0 { own[k - 1] } else { own[k] };
+            let to = if e < n { own[e] } else { own[n - 1] };
+            // Shortest way round.
+            let turn = (to - from + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            for (j, t) in leg_t.iter_mut().enumerate().take(e).skip(k) {
+                let w = (j + 1 - k) as f64 / (e - k + 1) as f64;
+                t[s].foot = foot_rot(from + turn * w, 0.0);
+            }
         } else {
-            1.0 - (j + 1 - end) as f64 / (BLEND + 1) as f64
-        };
-        t[s].ankle += off * w;
+            for (t, y) in leg_t[k..e].iter_mut().zip(&own[k..e]) {
+                t[s].foot = foot_rot(*y, 0.0);
+            }
+        }
+        for t in &mut leg_t[k..e] {
+            t[s].flat = 1.0;
+        }
+        k = e;
     }
 }
 
 /// Head joint world rotation in the rest pose: identity in the file, turned to Z up.
 fn src_head_rot_rest(src: &SourceTrack) -> Rotation3<f64> {
     src.normalisation.up.to_z_up()
-}
-
-/// Centred moving window fold (`f` = max or sum; a sum is turned into a mean).
-fn moving(v: &[f64], half: usize, f: fn(f64, f64) -> f64) -> Vec<f64> {
-    let n = v.len();
-    let is_sum = f(1.0, 1.0) == 2.0;
-    (0..n)
-        .map(|k| {
-            let (a, b) = (k.saturating_sub(half), (k + half + 1).min(n));
-            let init = if is_sum { 0.0 } else { f64::NEG_INFINITY };
-            let r = v[a..b].iter().copied().fold(init, f);
-            if is_sum { r / (b - a) as f64 } else { r }
-        })
-        .collect()
 }

@@ -22,6 +22,9 @@ pub struct SourceTrack {
     pub normalisation: Normalisation,
     /// Whether a T-pose frame 0 was dropped.
     pub dropped_tpose: bool,
+    /// Seconds of the source between two frames (the clip's frame time divided by how much faster
+    /// than the source it plays).
+    pub dt: f64,
 }
 
 /// Source torso frame from positions: columns right, forward, up (the Nao torso axes).
@@ -39,7 +42,8 @@ pub fn torso_frame(p: &[Point3<f64>], idx: &MapIdx) -> Rotation3<f64> {
 }
 
 impl SourceTrack {
-    /// Normalises, drops a T-pose frame 0, resamples to `dt` and smooths with a 5-tap binomial filter.
+    /// Normalises, drops a T-pose frame 0, resamples to `dt` seconds of the source per frame and
+    /// smooths with a 5-tap binomial filter.
     pub fn build(bvh: &Bvh, map: &JointMap, dt: f64) -> Result<SourceTrack, crate::MotionError> {
         let skel = crate::skeleton::Skeleton::from_bvh(bvh);
         let idx = map.resolve(&skel)?;
@@ -103,6 +107,7 @@ impl SourceTrack {
             rest: motion.rest,
             normalisation: norm,
             dropped_tpose: motion.dropped_tpose,
+            dt,
         })
     }
 
@@ -116,25 +121,34 @@ impl SourceTrack {
         self.pos.is_empty()
     }
 
-    /// Stance per frame for one side: ankle near its lowest height and slow, the foot flat or on
-    /// its heel.
+    /// Stance per frame for one side: the foot near the floor and either its ankle slow (flat, or
+    /// on the heel) or its toes standing still on the floor while the heel rises (the push-off of a
+    /// walking step, when the other foot has already landed: counting it as lifted left a walk's
+    /// double supports with neither foot standing and the Nao's flat sole on an edge).
     pub fn stance(&self, side: &SideIdx, dt: f64) -> Vec<bool> {
         let n = self.len();
-        let mut z: Vec<f64> = self.pos.iter().map(|p| p[side.ankle].z).collect();
-        z.sort_by(f64::total_cmp);
-        let ground = z[n / 20];
+        let ground = local_floor(&self.pos, side.ankle);
+        let speed = |k: usize, j: usize| {
+            let a = if k + 1 < n { k + 1 } else { k };
+            let b = a.saturating_sub(1);
+            (self.pos[a][j] - self.pos[b][j]).xy().norm() / dt
+        };
         let mut s: Vec<bool> = (0..n)
             .map(|k| {
-                let a = if k + 1 < n { k + 1 } else { k };
-                let b = a.saturating_sub(1);
-                let v = self.pos[a][side.ankle] - self.pos[b][side.ankle];
-                let speed = (v.x * v.x + v.y * v.y).sqrt() / dt;
-                let h = self.pos[k][side.ankle].z - ground;
-                let toe = self.pos[k][side.toe].z;
+                let h = self.pos[k][side.ankle].z - ground[k];
+                let toe = self.pos[k][side.toe].z - ground[k];
+                // Relative to the standing ankle's height, as `h`.
                 // Flat, or on the heel with the toes up (141_16 stands with its right toes 10 cm
-                // above the ankle all clip long); a foot rolling onto its toes is leaving.
-                let planted = toe < ground + 0.04 || toe > self.pos[k][side.ankle].z;
-                h < 0.035 && speed < 0.3 && planted
+                // above the ankle all clip long).
+                let on_heel_or_flat = toe < 0.04 || toe > h;
+                let planted = h < 0.035 && speed(k, side.ankle) < 0.3 && on_heel_or_flat;
+                // The toes of a flat foot are about 4 cm below its standing ankle; pushing off they
+                // stay there (CMU 02_01: 3.0-4.5 cm below) while the ankle rises.
+                let pushing_off = toe < 0.0 && speed(k, side.toe) < 0.5 && h < 0.08;
+                // A heel on the floor still rolling forward has landed (02_01's heel strikes
+                // roll in at 0.3-0.5 m/s for 3 frames before the 0.3 m/s of a planted foot).
+                let landed = h < 0.01 && speed(k, side.ankle) < 0.5;
+                planted || pushing_off || landed
             })
             .collect();
         // A foot lifted for less than 5 frames (0.1 s) is a shuffle, not a step: it stays
@@ -143,6 +157,80 @@ impl SourceTrack {
         // physics the robot rolled over the standing foot's edge.
         clean_runs(&mut s, 5, 4);
         s
+    }
+}
+
+/// Frames on either side over which the floor under a foot is found (0.6 s at 50 frames/s: a
+/// stance of a walking step falls inside).
+const FLOOR_WINDOW: usize = 30;
+
+/// The height of a foot's ankle standing on the floor, per frame: the tenth lowest percent of its
+/// heights within [`FLOOR_WINDOW`] (a stance fills more than half of any such window), smoothed over
+/// the same window. A single floor for the whole clip (its lowest ankles) put the late steps of
+/// CMU 02_01, whose standing ankle rises 5.4 cm over the 2.9 s (the capture's floor is not level),
+/// above the stance threshold: its last 32 frames had neither foot standing. The lowest in the
+/// window instead of the tenth percent took 08_08's glitched first frame (the ankle 7 cm below
+/// its stance, moving at 7 m/s) for the floor, and no foot stood for 20 frames.
+fn local_floor(pos: &[Vec<Point3<f64>>], ankle: usize) -> Vec<f64> {
+    let n = pos.len();
+    let low: Vec<f64> = pos.iter().map(|p| p[ankle].z).collect();
+    let window = |k: usize| {
+        (
+            k.saturating_sub(FLOOR_WINDOW),
+            (k + FLOOR_WINDOW + 1).min(n),
+        )
+    };
+    let floor: Vec<f64> = (0..n)
+        .map(|k| {
+            let (a, b) = window(k);
+            let mut w = low[a..b].to_vec();
+            w.sort_by(f64::total_cmp);
+            w[w.len() / 10]
+        })
+        .collect();
+    (0..n)
+        .map(|k| {
+            let (a, b) = window(k);
+            floor[a..b].iter().sum::<f64>() / (b - a) as f64
+        })
+        .collect()
+}
+
+/// Frames within which one foot's stance ending and the other's beginning count as one change of
+/// feet (a walk has no flight phase).
+const STEP_GAP: usize = 4;
+/// Frames both feet stand at least where a walk changes feet.
+const DOUBLE_SUPPORT: usize = 2;
+
+/// Gives every change of feet a double support: where one foot's stance ends less than
+/// [`STEP_GAP`] frames before the other's begins (or after, by less than [`DOUBLE_SUPPORT`]), the
+/// first foot stands on until the second has stood [`DOUBLE_SUPPORT`] frames. CMU 08_08, a brisk
+/// walk, changed feet with no frame or one of neither standing; the legs took the weight over in
+/// a single frame and their joints jumped out and back (2 reversals per second).
+pub fn double_supports(stance: &mut [Vec<bool>; 2]) {
+    let n = stance[0].len().min(stance[1].len());
+    for s in 0..2 {
+        let o = 1 - s;
+        let mut k = 1;
+        while k < n {
+            // `s` lifts at k (stood at k - 1).
+            if stance[s][k - 1] && !stance[s][k] {
+                let landing = (k.saturating_sub(DOUBLE_SUPPORT)..(k + STEP_GAP).min(n))
+                    .find(|&j| stance[o][j] && (j == 0 || !stance[o][j - 1]));
+                if let Some(j) = landing {
+                    let until = (j + DOUBLE_SUPPORT).min(n);
+                    for x in stance[s][k..until.max(k)].iter_mut() {
+                        *x = true;
+                    }
+                    for x in stance[o][j..until].iter_mut() {
+                        *x = true;
+                    }
+                    k = until.max(k + 1);
+                    continue;
+                }
+            }
+            k += 1;
+        }
     }
 }
 

@@ -112,3 +112,65 @@ fn clip_check_reports_a_walk_and_fails_exactly_when_it_fell() {
         "{out}"
     );
 }
+
+#[test]
+fn a_looped_walk_with_a_lead_in_walks_forward_open_loop() {
+    if !Path::new(&shared("cmu_02_01_walk_mb.bvh")).exists() {
+        eprintln!("shared clips not available");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let clip_path = dir.path().join("walk.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_spark-agent"))
+        .arg("retarget")
+        .arg(shared("cmu_02_01_walk_mb.bvh"))
+        .args([
+            "--speed",
+            "1.15",
+            "--loop-gait",
+            "6",
+            "--lead-in",
+            "1.5",
+            "--out",
+        ])
+        .arg(&clip_path)
+        .output()
+        .expect("spark-agent runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut settings = RunSettings::new(ClipSource::File(clip_path));
+    let clip = settings.clip.load(0).unwrap();
+    assert_eq!(clip.frames.len(), 75 + 301);
+    settings.max_steps = clip.frames.len();
+    let reference = Arc::new(settings.reference().unwrap());
+    let spec = ServerSpec {
+        binary: spark_e2e::server_binary(),
+        flags: Vec::new(),
+        log: None,
+    };
+    let report = spark_agent::evaluate::evaluate(
+        &spark_agent::evaluate::Driver::Baseline,
+        reference,
+        settings.env_config(None),
+        &EvalWorld::Spawn(spec),
+        1,
+        None,
+    )
+    .unwrap();
+    let e = &report.episodes[0];
+    println!(
+        "{} steps, fell {}, travelled {:.2} m (clip {:.2} m)",
+        e.steps, e.fallen, e.travel_m, e.clip_travel_m
+    );
+    // Measured on the ODE physics (2026-12-23): the baseline alone walks 3.9 s past the lead-in
+    // and 0.92 m before it falls (the same walk looped for 10 s walks all 10 s, 2.84 m; at 1.2
+    // times the source's speed 2.6 s and 0.66 m: open loop a walk is chaotic, and learning is
+    // what keeps it up). The retargeting of before fell in the
+    // first step, 0.4 s in, having moved 3 cm. The bar tells a walk from a fall, not one physics
+    // constant from another.
+    assert!(
+        e.steps as f64 * 0.02 > 1.5 + 1.0,
+        "fell {:.2} s in, in the lead-in or the first step",
+        e.steps as f64 * 0.02
+    );
+    assert!(e.travel_m > 0.2, "travelled {:.2} m", e.travel_m);
+}

@@ -14,6 +14,7 @@ use crate::bvh::Bvh;
 use crate::clip::{Clip, Contacts, DT, Effectors, Frame, TorsoPose, arr};
 use crate::error::MotionError;
 use crate::nao::{IkSolver, LimbSites, NaoModel, window};
+use crate::quality::smoothness::REVERSAL_STEP_DEG;
 
 /// Retargeting options.
 #[derive(Debug, Clone, PartialEq)]
@@ -129,6 +130,9 @@ const CONTINUITY: f64 = 3e-3;
 
 /// Extra solves of the first frame before the clip starts.
 const SETTLE: usize = 3;
+
+/// Times turning points are rounded off (see [`round_turns`]).
+const ROUNDING_PASSES: usize = 3;
 
 /// Share of the motor speed limit a retargeted step may use (slightly inside the limit).
 const SPEED_MARGIN: f64 = 0.995;
@@ -473,14 +477,15 @@ pub fn retarget(
     lower_torso(&mut torso_pos, &mut leg_t, &torso_rot, &legs, &leg_len);
     let (mut all, torsos) = solve_all(&torso_pos, &mut leg_t, &com_plan);
     // Motor speed limit: cap each step (forward pass), slightly inside the limit.
-    for k in 1..n {
-        for (j, jt) in model.joints.iter().enumerate() {
-            let cap = jt.max_speed * DT * SPEED_MARGIN;
-            let prev = all[k - 1][j];
-            all[k][j] = all[k][j]
-                .clamp(prev - cap, prev + cap)
-                .clamp(jt.min, jt.max);
+    cap_speed(&mut all, model);
+    // A joint at the speed cap that turns at once turns harder than a motor can: 08_08's swing
+    // knees, read at 30 frames/s, peaked at 350°/s and came straight back (3 reversals in 2.4 s).
+    // Such turning points are rounded off, and the cap applied again.
+    for _ in 0..ROUNDING_PASSES {
+        if !round_turns(&mut all) {
+            break;
         }
+        cap_speed(&mut all, model);
     }
     for k in 0..n {
         let d = model.deltas(&torsos[k], &all[k]);
@@ -541,6 +546,37 @@ fn flat_swing(leg_t: &mut [[LegTargets; 2]], s: usize, stance: &[bool]) {
         }
         k = e;
     }
+}
+
+/// Caps every joint's step at its motor's speed limit (slightly inside it) and its range.
+fn cap_speed(all: &mut [Vec<f64>], model: &NaoModel) {
+    for k in 1..all.len() {
+        for (j, jt) in model.joints.iter().enumerate() {
+            let cap = jt.max_speed * DT * SPEED_MARGIN;
+            let prev = all[k - 1][j];
+            all[k][j] = all[k][j]
+                .clamp(prev - cap, prev + cap)
+                .clamp(jt.min, jt.max);
+        }
+    }
+}
+
+/// Rounds off every frame where a joint steps more than the chatter threshold one way and then
+/// more than it back (a 1-2-1 average over the three frames); returns whether one was found.
+fn round_turns(all: &mut [Vec<f64>]) -> bool {
+    let step = REVERSAL_STEP_DEG.to_radians();
+    let mut found = false;
+    for k in 1..all.len().saturating_sub(1) {
+        for j in 0..all[k].len() {
+            let (a, b, c) = (all[k - 1][j], all[k][j], all[k + 1][j]);
+            let (d1, d2) = (b - a, c - b);
+            if d1.abs() > step && d2.abs() > step && d1 * d2 < 0.0 {
+                all[k][j] = (a + 2.0 * b + c) / 4.0;
+                found = true;
+            }
+        }
+    }
+    found
 }
 
 /// Head joint world rotation in the rest pose: identity in the file, turned to Z up.

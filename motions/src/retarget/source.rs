@@ -133,24 +133,31 @@ impl SourceTrack {
             let b = a.saturating_sub(1);
             (self.pos[a][j] - self.pos[b][j]).xy().norm() / dt
         };
+        let h = |k: usize| self.pos[k][side.ankle].z - ground[k];
+        // Relative to the standing ankle's height, as `h`.
+        let toe = |k: usize| self.pos[k][side.toe].z - ground[k];
         let mut s: Vec<bool> = (0..n)
             .map(|k| {
-                let h = self.pos[k][side.ankle].z - ground[k];
-                let toe = self.pos[k][side.toe].z - ground[k];
-                // Relative to the standing ankle's height, as `h`.
                 // Flat, or on the heel with the toes up (141_16 stands with its right toes 10 cm
                 // above the ankle all clip long).
-                let on_heel_or_flat = toe < 0.04 || toe > h;
-                let planted = h < 0.035 && speed(k, side.ankle) < 0.3 && on_heel_or_flat;
-                // The toes of a flat foot are about 4 cm below its standing ankle; pushing off they
-                // stay there (CMU 02_01: 3.0-4.5 cm below) while the ankle rises.
-                let pushing_off = toe < 0.0 && speed(k, side.toe) < 0.5 && h < 0.08;
+                let on_heel_or_flat = toe(k) < 0.04 || toe(k) > h(k);
+                let planted = h(k) < 0.035 && speed(k, side.ankle) < 0.3 && on_heel_or_flat;
                 // A heel on the floor still rolling forward has landed (02_01's heel strikes
                 // roll in at 0.3-0.5 m/s for 3 frames before the 0.3 m/s of a planted foot).
-                let landed = h < 0.01 && speed(k, side.ankle) < 0.5;
-                planted || pushing_off || landed
+                let landed = h(k) < 0.01 && speed(k, side.ankle) < 0.5;
+                planted || landed
             })
             .collect();
+        // A standing foot stands on while it pushes off: its toes stay still on the floor (a flat
+        // foot's toes are about 4 cm below its standing ankle; 02_01's stay 3.0-4.5 cm below)
+        // while the ankle rises. Only a foot that stood: a foot coming down toes first (the
+        // squats' left foot stepping into place) has not landed until its heel has, and planting
+        // it there moved it 0.9 cm in its first frame.
+        for k in 1..n {
+            if s[k - 1] && !s[k] {
+                s[k] = toe(k) < 0.0 && speed(k, side.toe) < 0.5 && h(k) < 0.08;
+            }
+        }
         // A foot lifted for less than 5 frames (0.1 s) is a shuffle, not a step: it stays
         // planted. The 13_29 squats lift the right foot for 3 frames: balancing onto the left
         // foot and back within 0.3 s asked the CoM for 0.3 m/s sideways, and on SimSpark's

@@ -261,6 +261,31 @@ mod tests {
     fn default_file_parses_and_unknown_keys_are_refused() {
         let c = RewardConfig::default();
         assert_eq!(c.pose.weight, 0.2);
+        // Files written before the root term (run folders' run.json among them) still parse,
+        // with the term off.
+        let start = DEFAULT_REWARDS.find("[root]").unwrap();
+        let end = start + DEFAULT_REWARDS[start..].find("\n\n").unwrap();
+        let old = format!("{}{}", &DEFAULT_REWARDS[..start], &DEFAULT_REWARDS[end..]);
+        let c = RewardConfig::parse(&old).unwrap();
+        assert_eq!(c.root.weight, 0.0);
+        assert_eq!(
+            Term {
+                weight: 0.5,
+                k: 2.0
+            }
+            .value(0.0),
+            0.5
+        );
+        assert!(
+            (Term {
+                weight: 0.5,
+                k: 2.0
+            }
+            .value(1.0)
+                - 0.5 * (-2.0f64).exp())
+            .abs()
+                < 1e-12
+        );
         let bad = DEFAULT_REWARDS.replace("[pose]", "[pose]\nwieght = 1.0");
         assert!(RewardConfig::parse(&bad).is_err());
     }

@@ -14,7 +14,8 @@
 //! along a path whose pendulum ZMP stays on the standing soles (`zmp`). A walk can be
 //! repeated cycle by cycle beyond its capture ([`gait`]) and played faster than the source. Last, each
 //! joint's step is capped at the motor speed limit: the solves themselves are not held to it, as
-//! a solve held to the speed window swung between two poses on alternate frames (chatter).
+//! a solve held to the speed window swung between two poses on alternate frames (chatter); a
+//! joint that turns straight back at the cap is rounded off there.
 
 mod arms;
 mod balance;

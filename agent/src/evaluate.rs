@@ -110,16 +110,6 @@ impl Report {
             mean(self.episodes.iter().map(|e| e.clip_travel_m)),
         )
     }
-
-    /// Share of episodes that lasted at least `seconds` without a fall and travelled at least
-    /// `metres` along the clip's direction.
-    pub fn walked_share(&self, metres: f64, seconds: f64) -> f64 {
-        mean(self.episodes.iter().map(|e| {
-            let walked =
-                !e.fallen && e.steps as f64 * 0.02 >= seconds - 1e-9 && e.travel_m >= metres;
-            f64::from(u8::from(walked))
-        }))
-    }
 }
 
 fn mean(it: impl Iterator<Item = f64>) -> f64 {

@@ -282,3 +282,45 @@ fn moving(v: &[f64], half: usize, f: fn(f64, f64) -> f64) -> Vec<f64> {
         })
         .collect()
 }
+
+/// Holds side `s`'s foot flat in every frame, turning its heading during each swing from the plant
+/// it left to the plant it lands on. Turning it to the source's heading instead sent the swing
+/// hip's yaw-pitch joint on excursions at the motor limit and straight back (02_01: 17° in 3
+/// frames, 2 reversals per second).
+pub(super) fn flat_swing(leg_t: &mut [[LegTargets; 2]], s: usize, stance: &[bool]) {
+    let n = leg_t.len().min(stance.len());
+    let yaw = |t: &LegTargets| {
+        let f = t.foot * Vector3::y();
+        f64::atan2(-f.x, f.y)
+    };
+    let own: Vec<f64> = leg_t.iter().map(|t| yaw(&t[s])).collect();
+    let mut k = 0;
+    while k < n {
+        let e = (k..n).find(|&j| stance[j] != stance[k]).unwrap_or(n);
+        if !stance[k] {
+            let from = if k > 0 { own[k - 1] } else { own[k] };
+            let to = if e < n { own[e] } else { own[n - 1] };
+            // Shortest way round.
+            let turn = (to - from + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            for (j, t) in leg_t.iter_mut().enumerate().take(e).skip(k) {
+                let w = (j + 1 - k) as f64 / (e - k + 1) as f64;
+                t[s].foot = foot_rot(from + turn * w, 0.0);
+            }
+        } else {
+            for (t, y) in leg_t[k..e].iter_mut().zip(&own[k..e]) {
+                t[s].foot = foot_rot(*y, 0.0);
+            }
+        }
+        for t in &mut leg_t[k..e] {
+            t[s].flat = 1.0;
+        }
+        k = e;
+    }
+}
+
+/// A foot rotation: yaw about z (0 = +y forward), then pitch about x (toes up > 0).
+pub(super) fn foot_rot(yaw: f64, pitch: f64) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw)
+        * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), pitch)
+}

@@ -25,6 +25,7 @@ mod legs;
 pub mod map;
 mod solve;
 pub mod source;
+mod speed;
 pub mod structure;
 mod zmp;
 

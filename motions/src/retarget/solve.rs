@@ -5,16 +5,16 @@ use nalgebra::{Isometry3, Point3, Rotation3, Translation3, UnitQuaternion, Vecto
 use super::arms::ArmSolver;
 use super::balance;
 use super::legs::{
-    BLEND, Balance, LegSolver, LegTargets, ankle_clearance, lower_torso, replant, sole_offsets,
+    BLEND, Balance, LegSolver, LegTargets, ankle_clearance, flat_swing, foot_rot, lower_torso,
+    replant, sole_offsets,
 };
 use super::map::{JointMap, SideIdx};
 use super::source::{SourceTrack, torso_frame};
-use super::zmp;
+use super::{speed, zmp};
 use crate::bvh::Bvh;
 use crate::clip::{Clip, Contacts, DT, Effectors, Frame, TorsoPose, arr};
 use crate::error::MotionError;
 use crate::nao::{IkSolver, LimbSites, NaoModel, window};
-use crate::quality::smoothness::REVERSAL_STEP_DEG;
 
 /// Retargeting options.
 #[derive(Debug, Clone, PartialEq)]
@@ -115,11 +115,6 @@ fn yaw_pitch(v: &Vector3<f64>) -> (f64, f64) {
     )
 }
 
-fn foot_rot(yaw: f64, pitch: f64) -> UnitQuaternion<f64> {
-    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw)
-        * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), pitch)
-}
-
 /// Weight per rad² of the pull towards the previous frame's pose: a joint 0.1 rad (5.7°) away
 /// costs as much as a target missed by 5.5 mm. It decides what the targets leave free, and it
 /// keeps a limb on its branch where another branch would reach a little better: measured on the
@@ -130,12 +125,6 @@ const CONTINUITY: f64 = 3e-3;
 
 /// Extra solves of the first frame before the clip starts.
 const SETTLE: usize = 3;
-
-/// Times turning points are rounded off (see [`round_turns`]).
-const ROUNDING_PASSES: usize = 3;
-
-/// Share of the motor speed limit a retargeted step may use (slightly inside the limit).
-const SPEED_MARGIN: f64 = 0.995;
 
 /// Retargets a prepared source track.
 // Parallel per-frame, per-side arrays read best with index loops.
@@ -476,17 +465,8 @@ pub fn retarget(
     }
     lower_torso(&mut torso_pos, &mut leg_t, &torso_rot, &legs, &leg_len);
     let (mut all, torsos) = solve_all(&torso_pos, &mut leg_t, &com_plan);
-    // Motor speed limit: cap each step (forward pass), slightly inside the limit.
-    cap_speed(&mut all, model);
-    // A joint at the speed cap that turns at once turns harder than a motor can: 08_08's swing
-    // knees, read at 30 frames/s, peaked at 350°/s and came straight back (3 reversals in 2.4 s).
-    // Such turning points are rounded off, and the cap applied again.
-    for _ in 0..ROUNDING_PASSES {
-        if !round_turns(&mut all) {
-            break;
-        }
-        cap_speed(&mut all, model);
-    }
+    // Motor speed limit, slightly inside it, with sharp turns at the cap rounded off.
+    speed::limit(&mut all, model);
     for k in 0..n {
         let d = model.deltas(&torsos[k], &all[k]);
         let eff = Effectors::of(model, &d);
@@ -510,73 +490,6 @@ pub fn retarget(
         });
     }
     Ok(clip)
-}
-
-/// Holds side `s`'s foot flat in every frame, turning its heading during each swing from the plant
-/// it left to the plant it lands on. Turning it to the source's heading instead sent the swing
-/// hip's yaw-pitch joint on excursions at the motor limit and straight back (02_01: 17° in 3
-/// frames, 2 reversals per second).
-fn flat_swing(leg_t: &mut [[LegTargets; 2]], s: usize, stance: &[bool]) {
-    let n = leg_t.len().min(stance.len());
-    let yaw = |t: &LegTargets| {
-        let f = t.foot * Vector3::y();
-        f64::atan2(-f.x, f.y)
-    };
-    let own: Vec<f64> = leg_t.iter().map(|t| yaw(&t[s])).collect();
-    let mut k = 0;
-    while k < n {
-        let e = (k..n).find(|&j| stance[j] != stance[k]).unwrap_or(n);
-        if !stance[k] {
-            let from = if k > 0 { own[k - 1] } else { own[k] };
-            let to = if e < n { own[e] } else { own[n - 1] };
-            // Shortest way round.
-            let turn = (to - from + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-                - std::f64::consts::PI;
-            for (j, t) in leg_t.iter_mut().enumerate().take(e).skip(k) {
-                let w = (j + 1 - k) as f64 / (e - k + 1) as f64;
-                t[s].foot = foot_rot(from + turn * w, 0.0);
-            }
-        } else {
-            for (t, y) in leg_t[k..e].iter_mut().zip(&own[k..e]) {
-                t[s].foot = foot_rot(*y, 0.0);
-            }
-        }
-        for t in &mut leg_t[k..e] {
-            t[s].flat = 1.0;
-        }
-        k = e;
-    }
-}
-
-/// Caps every joint's step at its motor's speed limit (slightly inside it) and its range.
-fn cap_speed(all: &mut [Vec<f64>], model: &NaoModel) {
-    for k in 1..all.len() {
-        for (j, jt) in model.joints.iter().enumerate() {
-            let cap = jt.max_speed * DT * SPEED_MARGIN;
-            let prev = all[k - 1][j];
-            all[k][j] = all[k][j]
-                .clamp(prev - cap, prev + cap)
-                .clamp(jt.min, jt.max);
-        }
-    }
-}
-
-/// Rounds off every frame where a joint steps more than the chatter threshold one way and then
-/// more than it back (a 1-2-1 average over the three frames); returns whether one was found.
-fn round_turns(all: &mut [Vec<f64>]) -> bool {
-    let step = REVERSAL_STEP_DEG.to_radians();
-    let mut found = false;
-    for k in 1..all.len().saturating_sub(1) {
-        for j in 0..all[k].len() {
-            let (a, b, c) = (all[k - 1][j], all[k][j], all[k + 1][j]);
-            let (d1, d2) = (b - a, c - b);
-            if d1.abs() > step && d2.abs() > step && d1 * d2 < 0.0 {
-                all[k][j] = (a + 2.0 * b + c) / 4.0;
-                found = true;
-            }
-        }
-    }
-    found
 }
 
 /// Head joint world rotation in the rest pose: identity in the file, turned to Z up.

@@ -31,6 +31,15 @@ fn retargeted(dir: &Path, name: &str, fps: Option<f64>) -> std::path::PathBuf {
     path
 }
 
+/// A fresh debug server per episode, default flags, no log.
+fn server() -> ServerSpec {
+    ServerSpec {
+        binary: spark_e2e::server_binary(),
+        flags: Vec::new(),
+        log: None,
+    }
+}
+
 #[test]
 fn standing_sources_play_open_loop_without_falling() {
     if !Path::new(&shared("cmu_10_01_idle_daz_excerpt.bvh")).exists() {
@@ -38,11 +47,7 @@ fn standing_sources_play_open_loop_without_falling() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let spec = ServerSpec {
-        binary: spark_e2e::server_binary(),
-        flags: Vec::new(),
-        log: None,
-    };
+    let spec = server();
     // Clip, source rate override, lowest share of frames the robot's CoM must be over the feet
     // its force sensors say are down, about 10 points under what the ODE physics gave
     // (2026-12-21: 100, 93, 99, 56, 87 %; 141_16 at its header's 120 fps moves its left foot
@@ -142,11 +147,7 @@ fn a_looped_walk_with_a_lead_in_walks_forward_open_loop() {
     assert_eq!(clip.frames.len(), 75 + 301);
     settings.max_steps = clip.frames.len();
     let reference = Arc::new(settings.reference().unwrap());
-    let spec = ServerSpec {
-        binary: spark_e2e::server_binary(),
-        flags: Vec::new(),
-        log: None,
-    };
+    let spec = server();
     let report = spark_agent::evaluate::evaluate(
         &spark_agent::evaluate::Driver::Baseline,
         reference,

@@ -150,18 +150,10 @@ impl Reference {
     /// The horizontal direction the clip's torso travels, from its first frame to its last (unit,
     /// z = 0); where it travels less than 5 cm, the first frame's facing.
     pub fn travel_direction(&self) -> Vector3<f64> {
-        let (Some(a), Some(b)) = (self.frames.first(), self.frames.last()) else {
-            return Vector3::y();
-        };
-        let d = b.torso.translation.vector - a.torso.translation.vector;
-        let d = Vector3::new(d.x, d.y, 0.0);
-        if d.norm() > 0.05 {
-            return d.normalize();
+        match (self.frames.first(), self.frames.last()) {
+            (Some(a), Some(b)) => spark_motions::clip::travel_direction(&a.torso, &b.torso),
+            _ => Vector3::y(),
         }
-        let f = a.torso.rotation * Vector3::y();
-        Vector3::new(f.x, f.y, 0.0)
-            .try_normalize(1e-9)
-            .unwrap_or_else(Vector3::y)
     }
 
     /// Joint perceptor names in model order.

@@ -23,7 +23,7 @@
 
 use std::path::Path;
 
-use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::MotionError;
@@ -287,4 +287,18 @@ impl Clip {
             f.effectors = Some(Effectors::of(model, &d));
         }
     }
+}
+
+/// The horizontal direction (unit, z = 0) a torso travels from pose `first` to pose `last`; where
+/// it travels less than 5 cm, the first pose's facing (its +y axis).
+pub fn travel_direction(first: &Isometry3<f64>, last: &Isometry3<f64>) -> Vector3<f64> {
+    let d = last.translation.vector - first.translation.vector;
+    let travel = Vector3::new(d.x, d.y, 0.0);
+    if travel.norm() > 0.05 {
+        return travel.normalize();
+    }
+    let fwd = first.rotation * Vector3::y();
+    Vector3::new(fwd.x, fwd.y, 0.0)
+        .try_normalize(1e-9)
+        .unwrap_or_else(Vector3::y)
 }

@@ -454,7 +454,9 @@ pub fn retarget(
             .zip(&first_angles)
             .map(|(t, a)| model.com(&model.deltas(t, a)))
             .collect();
-        let along = zmp::walk_direction(&torso_pos, &torso_rot);
+        let pose =
+            |k: usize| Isometry3::from_parts(Translation3::from(torso_pos[k].coords), torso_rot[k]);
+        let along = crate::clip::travel_direction(&pose(0), &pose(n - 1));
         for k in 0..n {
             let (target, shift) = zmp::com_target(lipm[k], &coms[k], &along);
             com_plan[k] = Some(target);

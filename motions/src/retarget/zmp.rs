@@ -10,7 +10,7 @@
 //! tridiagonal system per axis, solved with the CoM at rest over the ZMP at both ends (a
 //! boundary-value form of Kajita's preview control: the whole future is known).
 
-use nalgebra::{Isometry3, Point3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 
 use super::legs::LegTargets;
 use crate::clip::DT;
@@ -72,25 +72,6 @@ pub(super) fn com_target(
     let d = Vector3::new(planned[0] - com.x, planned[1] - com.y, 0.0);
     let shift = across * d.dot(&across) + along * (SAGITTAL_ZMP * d.dot(along));
     ([com.x + shift.x, com.y + shift.y], shift)
-}
-
-/// The horizontal direction a clip travels: from its first torso position to its last, or where it
-/// travels less than 5 cm, the first torso's forward axis.
-pub(super) fn walk_direction(
-    torso_pos: &[Point3<f64>],
-    torso_rot: &[UnitQuaternion<f64>],
-) -> Vector3<f64> {
-    let travel = match (torso_pos.first(), torso_pos.last()) {
-        (Some(a), Some(b)) => Vector3::new(b.x - a.x, b.y - a.y, 0.0),
-        _ => Vector3::zeros(),
-    };
-    if travel.norm() > 0.05 {
-        return travel.normalize();
-    }
-    let fwd = torso_rot.first().map_or(Vector3::y(), |r| r * Vector3::y());
-    Vector3::new(fwd.x, fwd.y, 0.0)
-        .try_normalize(1e-9)
-        .unwrap_or_else(Vector3::y)
 }
 
 /// The CoM path (xy per frame) whose pendulum ZMP is `zmp`, at CoM height `height` (m), frames

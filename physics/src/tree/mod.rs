@@ -25,7 +25,7 @@ use nalgebra::{Cholesky, Matrix6, Vector6};
 mod schur;
 
 use super::body::Body;
-use super::rows::{RowSet, Status};
+use super::rows::{Row, RowSet, Status};
 
 /// A node of the elimination tree.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -326,17 +326,7 @@ impl TreeSolver {
                             Status::AtHi => row.hi,
                         };
                         set.lambda[r] = bound;
-                        let mu = bound * h;
-                        if let Some(l) = l1 {
-                            for (x, j) in self.rhs[l].iter_mut().zip(&row.j1) {
-                                *x += j * mu;
-                            }
-                        }
-                        if let Some(l) = l2 {
-                            for (x, j) in self.rhs[l].iter_mut().zip(&row.j2) {
-                                *x += j * mu;
-                            }
-                        }
+                        push_bound(&mut self.rhs, l1, l2, row, bound * h);
                     }
                     self.k_nn[n] = d;
                 }
@@ -362,17 +352,7 @@ impl TreeSolver {
                     Status::AtHi => row.hi,
                 };
                 set.lambda[r] = bound;
-                let mu = bound * h;
-                if let Some(l) = l1 {
-                    for (x, j) in self.rhs[l].iter_mut().zip(&row.j1) {
-                        *x += j * mu;
-                    }
-                }
-                if let Some(l) = l2 {
-                    for (x, j) in self.rhs[l].iter_mut().zip(&row.j2) {
-                        *x += j * mu;
-                    }
-                }
+                push_bound(&mut self.rhs, l1, l2, row, bound * h);
             }
         }
         for n in 0..nn {
@@ -539,6 +519,19 @@ impl TreeSolver {
             }
             (Node::Body(_), Node::Con(_)) => self.coupling(island, set, b, a).transpose(),
             _ => Matrix6::zeros(),
+        }
+    }
+}
+
+/// Adds a row held at a bound to the right-hand sides of its bodies (local indices `l1`, `l2`;
+/// `None` for the world): its impulse `mu` (bound × step) along its Jacobian halves.
+#[inline]
+fn push_bound(rhs: &mut [Vector6<f64>], l1: Option<usize>, l2: Option<usize>, row: &Row, mu: f64) {
+    for (l, jac) in [(l1, &row.j1), (l2, &row.j2)] {
+        if let Some(l) = l {
+            for (x, j) in rhs[l].iter_mut().zip(jac) {
+                *x += j * mu;
+            }
         }
     }
 }
